@@ -42,6 +42,7 @@ from windctl.turbine.spec import Airfoil
 TRUE_FACTORS = {"sigma_0": 0.7, "sigma_1": 0.92, "sigma_2": 1.03, "sigma_3": 1.05,
                 "t_1": -1.1, "t_2": -2.5, "t_3": 1.2}
 TRUE_K_ETA = 0.82
+TRUE_K_ETA_TSR = (0.15, -0.5)
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +52,8 @@ def first(nrel5mw: TurbineSpec) -> RotorParams:
 
 def _synthetic(first: RotorParams, n: int = 400, seed: int = 1) -> tuple[RotorParams, FitDataset]:
     """Noise-free data made by the model itself with known factors."""
-    true = dataclasses.replace(first.scaled(TRUE_FACTORS), k_eta=TRUE_K_ETA, cd_x=0.0063, cd_phi=(7.9e-5, -4.8e-6))
+    true = dataclasses.replace(first.scaled(TRUE_FACTORS), k_eta=TRUE_K_ETA, cd_x=0.0063, cd_phi=(7.9e-5, -4.8e-6),
+                               k_eta_tsr=TRUE_K_ETA_TSR)
     rng = np.random.default_rng(seed)
     pitch = rng.uniform(math.radians(-3), math.radians(15), n)
     tsr = rng.uniform(3.5, 10.0, n)
@@ -75,11 +77,28 @@ def test_fit_recovers_known_factors(first: RotorParams, damping: str) -> None:
     for name in FITTED_FACTORS:
         assert fit.factors[name] == pytest.approx(TRUE_FACTORS[name], abs=1e-6), name
     assert fit.k_eta == pytest.approx(TRUE_K_ETA, abs=1e-6)
+    np.testing.assert_allclose(fit.k_eta_tsr, TRUE_K_ETA_TSR, atol=1e-6)
+    assert fit.params.k_eta_tsr == fit.k_eta_tsr
     assert fit.factors["t_0"] == 1.0 and fit.params.t[0] == first.t[0]     # t_0 is not adjusted
     assert 3 <= fit.iterations <= 10                                        # few Gauss-Newton steps
     assert fit.cost_history[-1] < 1e-20 < fit.cost_history[0]
     for c in ("ct", "cp", "cb", "cs"):
         assert fit.residuals[c]["max_abs"] < 1e-8
+
+
+def test_fit_without_tsr_dependence_is_the_papers_model(first: RotorParams) -> None:
+    """fit_k_eta_tsr=False keeps k_eta constant; on data made with a constant k_eta the full fit
+    finds a zero TSR dependence."""
+    _, data = _synthetic(first, n=200)
+    fixed = fit_lift(first, data, FitOptions(fit_k_eta_tsr=False))
+    assert fixed.k_eta_tsr == (0.0, 0.0) and fixed.residuals["cp"]["max_abs"] > 1e-4  # cannot fit it
+    const = dataclasses.replace(first.scaled(TRUE_FACTORS), k_eta=TRUE_K_ETA)
+    c = axial_coefficients(const, data.pitch, data.tsr)
+    pot = {"ct": c["ct_lift"], "cp": c["cp_lift"], "cb": c["cb"], "cs": c["cs"]}
+    flat = fit_lift(first, FitDataset(data.pitch, data.tsr, data.wind_speed, data.weight, pot), FitOptions(xtol=1e-12))
+    np.testing.assert_allclose(flat.k_eta_tsr, (0.0, 0.0), atol=1e-6)
+    with pytest.raises(InputError, match="fit_k_eta_tsr"):
+        FitOptions(fit_k_eta=False)
 
 
 def test_drag_fit_recovers_cd_x_and_the_curve(first: RotorParams) -> None:
@@ -235,18 +254,60 @@ def test_bem_optimum_is_an_interior_maximum(nrel5mw: TurbineSpec) -> None:
     assert grid.cp[1, 1] == grid.cp.max()
 
 
-def test_model_cp_has_a_ridge_so_its_optimum_sits_on_the_pitch_bound(shipped: RotorParams) -> None:
-    """CP_lift depends on a* alone and drag only tilts the ridge: the box decides pitch*."""
-    m = model_optimum(shipped, 8.0)
+def test_paper_model_cp_has_a_ridge_so_its_optimum_sits_on_the_pitch_bound(shipped: RotorParams) -> None:
+    """With a constant k_eta and the paper's drag, CP_lift depends on a* alone and the drag only
+    tilts the ridge: the search box decides pitch*."""
+    paper = dataclasses.replace(shipped, k_eta_tsr=(0.0, 0.0), cd_phi_aoa=(0.0, 0.0))
+    m = model_optimum(paper, 8.0)
     assert m.on_bound == ("pitch_min",)
-    lower = model_optimum(shipped, 8.0, pitch_bounds=(math.radians(-8.0), math.radians(30.0)))
+    lower = model_optimum(paper, 8.0, pitch_bounds=(math.radians(-8.0), math.radians(30.0)))
     assert lower.on_bound == ("pitch_min",) and lower.tsr_star < m.tsr_star and lower.cp_star > m.cp_star
+    # the ridge: the maximum over pitch of CP_lift is the same at every tip-speed ratio
+    pg = np.radians(np.linspace(-8, 6, 1401))
+    ridge = [np.nanmax(axial_coefficients(paper, pg, lam, 8.0)["cp_lift"]) for lam in (6.0, 8.0, 10.0)]
+    assert np.ptp(ridge) < 1e-6
     # at a fixed pitch the optimum tip-speed ratio is interior and near the BEM's
-    fixed = model_optimum(shipped, 8.0, pitch=0.0)
+    fixed = model_optimum(paper, 8.0, pitch=0.0)
     assert fixed.on_bound == () and 6.5 < fixed.tsr_star < 8.5
     lam = fixed.tsr_star + np.array([-0.1, 0.0, 0.1])
-    cp = axial_coefficients(shipped, 0.0, lam, 8.0)["cp"]
+    cp = axial_coefficients(paper, 0.0, lam, 8.0)["cp"]
     assert cp[1] > cp[0] and cp[1] > cp[2]
+
+
+def test_tsr_dependent_tip_loss_gives_the_ridge_the_bems_shape(nrel5mw: TurbineSpec, shipped: RotorParams) -> None:
+    """Along its ridge (max over pitch at each TSR) the BEM's potential CP peaks near the design
+    TSR; the fitted k_eta(lambda) gives the model's ridge that shape (max over pitch on a 0.05 deg
+    grid at TSR 6, 7, 8.5, 10, 11 -- BEM 0.495 0.515 0.519 0.514 0.507, model 0.508 0.518 0.525
+    0.520 0.514 when written; the model sits 0.003-0.013 above, most at low TSR)."""
+    assert any(shipped.k_eta_tsr)
+    pg = np.radians(np.linspace(-6.0, 4.0, 201))
+    lams = np.array([6.0, 7.0, 8.5, 10.0, 11.0])
+    bem = cp_surface(nrel5mw, pg, lams, 8.0, BEMOptions.axial(polar_interpolation="smoothing-spline"), split=True)
+    bem_ridge = np.nanmax(bem.potential.cp * math.cos(nrel5mw.rotor.precone) ** 2, axis=1)
+    model_ridge = np.array([np.nanmax(axial_coefficients(shipped, pg, lam, 8.0)["cp_lift"]) for lam in lams])
+    assert np.argmax(bem_ridge) not in (0, lams.size - 1)     # an interior peak in the BEM ...
+    assert np.argmax(model_ridge) not in (0, lams.size - 1)   # ... and in the model
+    assert np.argmax(model_ridge) == np.argmax(bem_ridge)
+    np.testing.assert_allclose(model_ridge, bem_ridge, atol=0.015)
+    # the curvature has the BEM's sign and size on both sides of the peak
+    for r in (bem_ridge, model_ridge):
+        assert 0.01 < r.max() - r[0] < 0.03 and 0.005 < r.max() - r[-1] < 0.03
+
+
+def test_shipped_model_optimum_is_interior_and_meets_the_bar(nrel5mw: TurbineSpec, shipped: RotorParams) -> None:
+    """The paper's table: model CP* within 0.005 of the BEM's and TSR* within 3 %, both interior maxima."""
+    m = model_optimum(shipped, 8.0)
+    b = bem_optimum(nrel5mw, 8.0)
+    assert m.on_bound == () and b.on_bound == ()
+    assert abs(m.cp_star - b.cp_star) < 0.005
+    assert abs(m.tsr_star / b.tsr_star - 1.0) < 0.03
+    assert abs(math.degrees(m.pitch_star - b.pitch_star)) < 1.0
+    # the scope constraints are inactive there: the constrained search finds the same point
+    c = model_optimum(shipped, 8.0, spec=nrel5mw)
+    assert "scope" not in c.on_bound and c.tsr_star == pytest.approx(m.tsr_star, rel=1e-4)
+    # a maximum: every neighbour is lower
+    for dp, dl in ((0.005, 0), (-0.005, 0), (0, 0.1), (0, -0.1)):
+        assert float(axial_coefficients(shipped, m.pitch_star + dp, m.tsr_star + dl, 8.0)["cp"]) < m.cp_star
 
 
 # ----------------------------------------------------------------------------------------

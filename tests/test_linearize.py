@@ -350,7 +350,7 @@ def test_statespace_export_round_trip(lin14):
     assert ctrl_only.ninputs == lin14.n_inputs
     _assert_same(LinearModel.from_statespace(ctrl_only), lin14)
     # python-control agrees on the poles
-    np.testing.assert_allclose(np.sort_complex(control.poles(sys_)), np.sort_complex(lin14.eigenvalues()))
+    np.testing.assert_allclose(_sorted_eigs(control.poles(sys_)), _sorted_eigs(lin14.eigenvalues()))
 
 
 def test_load_rejects_other_files(tmp_path):
@@ -367,6 +367,13 @@ def test_linear_model_is_immutable(lin14):
         lin14.A[0, 0] = 1.0
     with pytest.raises(AttributeError):
         lin14.wind_speed = 3.0  # type: ignore[misc]
+
+
+def _sorted_eigs(z) -> np.ndarray:
+    """Eigenvalues in a canonical order that repeated eigenvalues (three identical pitch
+    actuators) cannot scramble: by real part, then imaginary part, both rounded to 1e-8."""
+    z = np.asarray(z, dtype=complex)
+    return z[np.lexsort((np.round(z.imag, 8), np.round(z.real, 8)))]
 
 
 # ----------------------------------------------------------------------------------------
@@ -388,7 +395,7 @@ def test_close_loop_continuous_matches_python_control_interconnect(lin14):
     plant_sys = m.to_statespace()
     ref = control.interconnect([plant_sys, ctrl], inplist=["generator_torque_command"] + list(m.disturbance_names),
                                outlist=list(m.output_names))
-    np.testing.assert_allclose(np.sort_complex(cl.eigenvalues()), np.sort_complex(np.linalg.eigvals(ref.A)),
+    np.testing.assert_allclose(_sorted_eigs(cl.eigenvalues()), _sorted_eigs(np.linalg.eigvals(ref.A)),
                                rtol=1e-9, atol=1e-9)
     w = np.array([0.05, 0.5, 2.0])
     G = cl.frequency_response(w, inputs=["wind_speed"], outputs=["rotor_speed"])[:, 0, 0]
@@ -406,7 +413,7 @@ def test_close_loop_discrete_controller(lin14):
     ref = control.interconnect([md.to_statespace(), k], inplist=["pitch_command_2", "pitch_command_3",
                                                                  "generator_torque_command", *m.disturbance_names],
                                outlist=["rotor_speed"])
-    np.testing.assert_allclose(np.sort_complex(cl.eigenvalues()), np.sort_complex(np.linalg.eigvals(ref.A)),
+    np.testing.assert_allclose(_sorted_eigs(cl.eigenvalues()), _sorted_eigs(np.linalg.eigvals(ref.A)),
                                atol=1e-10)
     with pytest.raises(InputError):
         close_loop(m, control.ss([], [], [], [[1.0]], inputs=["rotor_speed"], outputs=["not_an_input"]))

@@ -53,11 +53,13 @@ def paper_axial(pitch: float, tsr: float, prm: RotorParams, wind: float) -> dict
     (a -> 0 as lambda -> 0). Drag (section 2.2): d_x = -1/2 rho A C_Dx nu_1^2 adds
     C_Dx (1 - a)^2 to CT; d_phi = -1/2 rho A R^3 C_Dphi(V) Omega^2 removes C_Dphi lambda^3 from CP.
     windctl's extension: C_Dphi also has c1 psi + c2 psi^2 with the representative angle of attack
-    psi = 0.35 tanh(((1 - a) / (0.75 lambda) - (t_2 / sigma_2 + alpha_0)) / 0.35).
+    psi = 0.35 tanh(((1 - a) / (0.75 lambda) - (t_2 / sigma_2 + alpha_0)) / 0.35), and the tip-loss
+    factor depends on the TSR, k = k_eta (1 + c1 s + c2 s^2) with s = 0.5 tanh((lambda / 8 - 1) / 0.5).
     """
     s0, s1, s2, s3 = prm.sigma
     _, t1, t2, t3 = prm.t
-    k, lam, al = prm.k_eta, tsr, pitch
+    lam, al = tsr, pitch
+    k = _tip_loss(prm, lam)
     qa, qb = 4 * k * k, -(4 * k + math.pi * lam * s1)
     qc = math.pi * lam * s1 - 2.0 / 3.0 * math.pi * lam**2 * (t2 + al * s2)
     a = (-qb - math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
@@ -72,9 +74,15 @@ def paper_axial(pitch: float, tsr: float, prm: RotorParams, wind: float) -> dict
             "cp": cp - cd_phi * lam**3, "cb": cb, "cs": cs}
 
 
+def _tip_loss(prm: RotorParams, tsr: float) -> float:
+    s = 0.5 * math.tanh((tsr / 8.0 - 1.0) / 0.5)
+    return prm.k_eta * (1.0 + prm.k_eta_tsr[0] * s + prm.k_eta_tsr[1] * s * s)
+
+
 def _modified_params(plant: Plant) -> RotorParams:
-    """k_eta != 1 and nonzero surge drag / speed-dependent rotational drag exercise every term."""
-    return dataclasses.replace(plant.params, k_eta=1.15, cd_x=0.02, cd_phi=(3e-5, 2e-5), cd_phi_aoa=(-2e-4, 3e-3))
+    """k_eta != 1, a TSR-dependent k_eta, nonzero surge drag / speed-dependent rotational drag: every term."""
+    return dataclasses.replace(plant.params, k_eta=1.15, cd_x=0.02, cd_phi=(3e-5, 2e-5), cd_phi_aoa=(-2e-4, 3e-3),
+                               k_eta_tsr=(0.3, -0.8))
 
 
 @pytest.mark.parametrize("which", ["builtin", "modified"])
@@ -117,14 +125,18 @@ def test_axial_equilibrium_equals_eq7(plant_factory, nrel5mw_untilted, which: st
             assert y["wake_skew"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_lift_only_cp_depends_on_induction_alone(plant_factory, nrel5mw_untilted) -> None:
-    """MODEL-NOTES: without drag, CP = 4 k a (1 - k a)(1 - a) whatever (pitch, TSR) give that a."""
+@pytest.mark.parametrize("k_eta_tsr", [(0.0, 0.0), (0.2, -0.6)])
+def test_lift_only_cp_depends_on_induction_alone(plant_factory, nrel5mw_untilted, k_eta_tsr) -> None:
+    """MODEL-NOTES: without drag, CP = 4 k a (1 - k a)(1 - a) whatever (pitch, TSR) give that a.
+
+    With windctl's TSR-dependent tip-loss factor the same holds with k = k_eta(lambda).
+    """
     plant = plant_factory(nrel5mw_untilted, drag=False)
-    prm = dataclasses.replace(plant.params, k_eta=1.1)
+    prm = dataclasses.replace(plant.params, k_eta=1.1, k_eta_tsr=k_eta_tsr)
     R, A, rho = plant.radius, plant.area, float(plant.spec.air_density)
     for pitch, tsr in ((0.0, 7.0), (0.04, 10.0)):
         y = plant.trim(V8, rotor_speed=tsr * V8 / R, pitch=pitch, params=prm, tol=1e-12).output(plant)
-        a, k = y["induction"], prm.k_eta
+        a, k = y["induction"], _tip_loss(prm, tsr)
         assert y["aero_power"] / (0.5 * rho * A * V8**3) == pytest.approx(4 * k * a * (1 - k * a) * (1 - a), abs=1e-7)
 
 
@@ -308,7 +320,10 @@ def test_pitch_step_dynamic_inflow_overshoot(plant_factory) -> None:
         assert abs(d_peak) > 1.1 * abs(d_final)
         assert r["t_peak"] == 0.0  # the peak is the instantaneous response
         excess = r["series"] - r["final"]
-        assert np.all(np.diff(np.abs(excess)) <= 1e-9 * abs(excess[0]))  # monotone recovery
+        # monotone recovery, down to 1e-4 of the initial excess (below that the residue of the
+        # tilt's 3P ripple left by the azimuth average, ~3e-6 of it, is what moves)
+        big = np.abs(excess) > 1e-4 * abs(excess[0])
+        assert np.all(np.diff(np.abs(excess))[big[1:]] <= 1e-9 * abs(excess[0]))
         # after 40 s (> 10 time constants) the simulation sits on the new trim point
         assert abs(excess[-1]) <= 1e-3 * abs(excess[0])
         t_e, tau = _time_constant(t, excess)
@@ -362,21 +377,23 @@ def _own_aoa_in_range(plant: Plant, a: float, omega: float, pitch: float, V: flo
 
 @pytest.mark.parametrize("pitch,tsr,expected,why", [
     (0.0, 7.5, 0, "normal operating point"),
-    (0.0, 16.0, 1, "a > 0.5 (very high TSR)"),
+    (-0.1, 7.5, 1, "k_eta a > 0.5 (negative pitch, lift still linear)"),
     (0.0, 3.0, 1, "stalled inner sections (very low TSR)"),
     (0.0, 7.0, 0, "lower TSR at fine pitch, still in scope"),
-    (-0.1, 7.0, 1, "beyond linear lift: the same TSR at negative pitch"),
+    (-0.1, 6.5, 1, "beyond linear lift: lower TSR at negative pitch"),
 ])
 def test_validity_flag(plant_factory, nrel5mw_untilted, pitch, tsr, expected, why) -> None:
     plant = plant_factory(nrel5mw_untilted)
     a, omega, y = _axial_point(plant, pitch, tsr)
     assert y["validity"] == expected, why
     assert y["induction"] == pytest.approx(a, abs=1e-12)
-    ka = plant.params.k_eta * a  # Pitt-Peters' limit is on the disc-average induction
+    ka = _tip_loss(plant.params, tsr) * a  # Pitt-Peters' limit is on the disc-average induction
     own = 0 if (ka <= 0.5 and _own_aoa_in_range(plant, a, omega, pitch)) else 1
     assert own == expected, f"own criterion disagrees for {why}"
-    if tsr == 16.0:
+    if tsr == 7.5 and pitch < 0:
         assert ka > 0.5 and _own_aoa_in_range(plant, a, omega, pitch)  # only the induction trips it
+    if tsr == 6.5:
+        assert ka < 0.5 and not _own_aoa_in_range(plant, a, omega, pitch)  # only the angle of attack
     if tsr == 3.0:
         assert a < 0.5 and y["max_angle_of_attack"] > np.deg2rad(28)  # beyond every polar's stall
 
@@ -389,7 +406,7 @@ def test_own_criterion_finds_stalled_node(plant_factory, nrel5mw_untilted, pitch
     """Precondition of the scope test below: these points really are beyond the linear-lift range."""
     plant = plant_factory(nrel5mw_untilted)
     a, omega, _ = _axial_point(plant, pitch, tsr)
-    assert plant.params.k_eta * a < 0.5 and not _own_aoa_in_range(plant, a, omega, pitch)
+    assert _tip_loss(plant.params, tsr) * a < 0.5 and not _own_aoa_in_range(plant, a, omega, pitch)
 
 
 @pytest.mark.parametrize("pitch,tsr", STALLED_AT_NODE)

@@ -90,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"lift fit: {fit.lift.iterations} Gauss-Newton iterations; weighted RMS of the potential residuals "
           + ", ".join(f"{c.upper()} {fit.lift.residuals[c]['weighted_rms']:.4f}" for c in ("ct", "cp", "cb", "cs")))
     print("factors: " + ", ".join(f"{k} {v:.4f}" for k, v in fit.factors.items() if k != "t_0")
-          + f"; k_eta {fit.params.k_eta:.4f}")
+          + f"; k_eta {fit.params.k_eta:.4f}"
+          + (", k_eta_tsr " + ", ".join(f"{c:.4f}" for c in fit.params.k_eta_tsr) if any(fit.params.k_eta_tsr) else ""))
     print(f"drag: cd_x {fit.params.cd_x:.5f}, cd_phi " + ", ".join(f"{c:.4e}" for c in fit.params.cd_phi)
           + " (in V/10 m/s)")
     print(format_table(ident.table))

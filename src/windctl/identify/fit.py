@@ -5,14 +5,16 @@ physical root ``a*`` of eq. 7, then ``C_T``, ``C_P = (1 - a*) C_T``, ``C_B``, ``
 a :class:`~windctl.identify.dataset.FitDataset` in two separate steps, as the paper says:
 
 1. **Lift.** Adjustment factors on ``sigma_0..3`` and ``t_1..3`` (``t_0`` does not appear in the
-   steady coefficients and is used without adjustment) and the tip-loss factor ``k_eta``,
-   fitted *jointly* on the potential parts of the four coefficients -- they are linked through
-   ``a*`` -- by weighted least squares::
+   steady coefficients and is used without adjustment) and the tip-loss factor ``k_eta`` with,
+   by default, its tip-speed-ratio dependence ``k_eta_tsr`` (windctl's extension,
+   :mod:`windctl.model.params`), fitted *jointly* on the potential parts of the four
+   coefficients -- they are linked through ``a*`` -- by weighted least squares::
 
        min  sum_i w_i sum_j g_j (C_j,model(x; pitch_i, tsr_i) - C_j,potential,i)^2
 
-   with ``w_i`` the data weights (Weibull), ``g_j`` optional per-coefficient weights (default
-   1). The minimiser is Gauss-Newton on CasADi Jacobians of the closed form, with
+   with ``w_i`` the data weights (Weibull) and ``g_j`` per-coefficient weights, by default 10
+   on CP and 1 on the others (:class:`FitOptions`: CP is what the trim, the optimal-mode torque
+   gain and the paper's table use, and its potential part is the smallest signal of the four). The minimiser is Gauss-Newton on CasADi Jacobians of the closed form, with
    Levenberg-Marquardt damping (Marquardt's diagonal scaling) that only switches on when a
    full Gauss-Newton step does not lower the cost.
 2. **Drag**, with the lift parameters fixed: the surge drag coefficient ``cd_x`` on the
@@ -24,13 +26,14 @@ The paper's table is the maximum of ``C_P`` over pitch and tip-speed ratio at on
 found by a bounded continuous optimiser (L-BFGS-B) for the fitted model (with drag) and for
 the BEM in the fitting settings (:func:`model_optimum`, :func:`bem_optimum`).
 
-A structural property worth knowing: the model's lift-only ``C_P`` depends on ``a*`` alone,
-``4 k a (1 - k a)(1 - a)``, so it is constant along a ridge in (pitch, tip-speed ratio), and the
-rotational drag ``-C_D,phi tsr^3`` only tilts that ridge towards low tip-speed ratios. The
-model's ``C_P`` therefore has no interior maximum over both variables: the optimiser ends on
-the lower pitch bound, which :class:`Optimum` reports in ``on_bound``. The optimum at a fixed
-pitch (what the plant's trim uses at fine pitch) is well defined; the table also gives it at
-the BEM's optimal pitch.
+A structural property worth knowing: the model's lift-only ``C_P`` depends on ``a*`` and ``k``
+alone, ``4 k a (1 - k a)(1 - a)``. With the paper's constant ``k_eta`` it is constant along a
+ridge in (pitch, tip-speed ratio), and the rotational drag ``-C_D,phi tsr^3`` only tilts that
+ridge towards low tip-speed ratios: the model's ``C_P`` has no interior maximum over both
+variables and the optimiser ends on the edge of its search region (``on_bound``). The
+BEM's potential ``C_P`` peaks along its ridge near the design tip-speed ratio; the
+TSR-dependent ``k_eta(lambda)`` reproduces that shape and, with the drag, gives the model an
+interior optimum (``FitOptions(fit_k_eta_tsr=False, drag_aoa=False)`` is the paper's model).
 """
 
 from __future__ import annotations
@@ -103,7 +106,8 @@ class FitOptions:
         Levenberg-Marquardt damping ``(J^T J + mu diag(J^T J)) dx = -J^T r``; ``"none"``:
         plain Gauss-Newton steps, accepted unconditionally.
     coefficient_weights : tuple of 4 float
-        Weights ``g_j`` of CT, CP, CB, CS in the lift fit (default all 1: absolute residuals).
+        Weights ``g_j`` of CT, CP, CB, CS in the lift fit (default 1, 10, 1, 1: the potential CP
+        is weighted up, see the module docstring; all 1 gives absolute residuals).
     drag_aoa : bool
         Also fit the angle-of-attack terms of the rotational drag (windctl's extension of the
         paper's drag model, :mod:`windctl.model.params`); without them the fitted model has no
@@ -114,16 +118,21 @@ class FitOptions:
         data set, and a cubic extrapolates badly beyond cut-out).
     fit_k_eta : bool
         Fit ``k_eta`` (default True); otherwise it stays at the first estimate.
+    fit_k_eta_tsr : bool
+        Also fit the tip-speed-ratio dependence of ``k_eta`` (two coefficients, windctl's
+        extension; default True, needs ``fit_k_eta``). False keeps ``first.k_eta_tsr`` (zero for
+        first estimates: the paper's constant factor).
     """
 
     max_iter: int = 50
     xtol: float = 1e-8
     ftol: float = 1e-14
     damping: Damping = "levenberg"
-    coefficient_weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    coefficient_weights: tuple[float, float, float, float] = (1.0, 10.0, 1.0, 1.0)
     cd_phi_terms: int = 2
     fit_k_eta: bool = True
     drag_aoa: bool = True
+    fit_k_eta_tsr: bool = True
 
     def __post_init__(self) -> None:
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, (int, np.integer)) or self.max_iter < 1:
@@ -145,6 +154,10 @@ class FitOptions:
             raise InputError("FitOptions.fit_k_eta", self.fit_k_eta, "True or False")
         if not isinstance(self.drag_aoa, (bool, np.bool_)):
             raise InputError("FitOptions.drag_aoa", self.drag_aoa, "True or False")
+        if not isinstance(self.fit_k_eta_tsr, (bool, np.bool_)):
+            raise InputError("FitOptions.fit_k_eta_tsr", self.fit_k_eta_tsr, "True or False")
+        if self.fit_k_eta_tsr and not self.fit_k_eta:
+            raise InputError("FitOptions.fit_k_eta_tsr", True, "False when fit_k_eta is False (its coefficients scale k_eta)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,10 +167,13 @@ class LiftFit:
     Parameters
     ----------
     params : RotorParams
-        The first estimates with the fitted factors and ``k_eta`` (drag as in the start).
+        The first estimates with the fitted factors, ``k_eta`` and ``k_eta_tsr`` (drag as in
+        the start).
     factors : dict
         Adjustment factor of every lift parameter (``t_0`` and unfitted ones: 1).
     k_eta : float
+    k_eta_tsr : tuple of 2 float
+        ``(0, 0)`` unless ``FitOptions.fit_k_eta_tsr``.
     iterations : int
         Gauss-Newton steps taken.
     converged : bool
@@ -177,6 +193,7 @@ class LiftFit:
     cost_history: tuple[float, ...]
     residuals: dict[str, dict[str, float]]
     n_no_root: int
+    k_eta_tsr: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,7 +244,7 @@ class FitResult:
             "iterations": self.lift.iterations,
             "converged": self.lift.converged,
             "cost_history": list(self.lift.cost_history),
-            "fitted": list(FITTED_FACTORS) + ["k_eta"],
+            "fitted": list(FITTED_FACTORS) + ["k_eta"] + (["k_eta_tsr"] if any(self.lift.k_eta_tsr) else []),
             "residuals": {c: dict(v) for c, v in self.lift.residuals.items()},
             "drag_residuals": {c: dict(v) for c, v in self.drag.residuals.items()},
             "total_residuals": {c: dict(v) for c, v in self.total_residuals.items()},
@@ -263,29 +280,39 @@ def residual_stats(residual: np.ndarray, weight: np.ndarray) -> dict[str, float]
 class _SymParams:
     """A duck-typed RotorParams with CasADi entries (what axial_coefficients reads)."""
 
-    def __init__(self, sigma: Sequence[Any], t: Sequence[Any], k_eta: Any) -> None:
+    def __init__(self, sigma: Sequence[Any], t: Sequence[Any], k_eta: Any, k_eta_tsr: Sequence[Any]) -> None:
         self.sigma = tuple(sigma)
         self.t = tuple(t)
         self.k_eta = k_eta
+        self.k_eta_tsr = tuple(k_eta_tsr)
         self.cd_x = 0.0
         self.cd_phi = (0.0,)
         self.cd_phi_aoa = (0.0, 0.0)
 
 
-def _lift_function(first: RotorParams, free: Sequence[str], fit_k: bool) -> Any:
-    """CasADi Function ``(x, pitch, tsr) -> ([ct, cp, cb, cs], d/dx)`` for one point."""
+def _n_tip(fit_k: bool, fit_kt: bool) -> int:
+    return (1 if fit_k else 0) + (2 if fit_kt else 0)
+
+
+def _lift_function(first: RotorParams, free: Sequence[str], fit_k: bool, fit_kt: bool = False) -> Any:
+    """CasADi Function ``(x, pitch, tsr) -> ([ct, cp, cb, cs], d/dx)`` for one point.
+
+    ``x`` = the factors of ``free``, then ``k_eta`` (if ``fit_k``), then ``k_eta_tsr`` (if ``fit_kt``).
+    """
     import casadi as ca
 
     from ..model.steady import axial_coefficients
 
-    nx = len(free) + (1 if fit_k else 0)
+    nf = len(free)
+    nx = nf + _n_tip(fit_k, fit_kt)
     x = ca.SX.sym("x", nx)
     vals: list[Any] = list(first.lift_vector)
     for k, name in enumerate(free):
         i = LIFT_PARAMETER_NAMES.index(name)
         vals[i] = x[k] * float(first.lift_vector[i])
-    k_eta = x[nx - 1] if fit_k else float(first.k_eta)
-    prm = _SymParams(vals[:4], vals[4:], k_eta)
+    k_eta = x[nf] if fit_k else float(first.k_eta)
+    k_tsr = (x[nx - 2], x[nx - 1]) if fit_kt else first.k_eta_tsr
+    prm = _SymParams(vals[:4], vals[4:], k_eta, k_tsr)
     pitch = ca.SX.sym("pitch")
     tsr = ca.SX.sym("tsr")
     c = axial_coefficients(prm, pitch, tsr)
@@ -294,12 +321,25 @@ def _lift_function(first: RotorParams, free: Sequence[str], fit_k: bool) -> Any:
 
 
 def _params_from_x(first: RotorParams, free: Sequence[str], fit_k: bool, x: np.ndarray,
-                   source: str) -> RotorParams:
+                   source: str, fit_kt: bool = False) -> RotorParams:
     vec = first.lift_vector.copy()
     for k, name in enumerate(free):
         vec[LIFT_PARAMETER_NAMES.index(name)] *= float(x[k])
-    k_eta = float(x[-1]) if fit_k else float(first.k_eta)
-    return dataclasses.replace(first, sigma=tuple(vec[:4]), t=tuple(vec[4:]), k_eta=k_eta, source=source)
+    k_eta = float(x[len(free)]) if fit_k else float(first.k_eta)
+    k_tsr = (float(x[-2]), float(x[-1])) if fit_kt else first.k_eta_tsr
+    return dataclasses.replace(first, sigma=tuple(vec[:4]), t=tuple(vec[4:]), k_eta=k_eta, k_eta_tsr=k_tsr,
+                               source=source)
+
+
+def _tip_loss_admissible(k_eta: float, k_tsr: Sequence[float]) -> bool:
+    """``k_eta(lambda)`` within the model's range (0.3, 3) for every tip-speed ratio."""
+    if not (0.3 < k_eta < 3.0):
+        return False
+    try:
+        RotorParams((1.0, 1.0, 1.0, 1.0), (0.0,) * 4, k_eta=k_eta, k_eta_tsr=tuple(k_tsr))
+    except InputError:
+        return False
+    return True
 
 
 def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = None, *,
@@ -330,12 +370,14 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
     o = options if options is not None else FitOptions()
     free = [n for n in FITTED_FACTORS if float(first.lift_vector[LIFT_PARAMETER_NAMES.index(n)]) != 0.0]
     fit_k = bool(o.fit_k_eta)
-    nx = len(free) + (1 if fit_k else 0)
+    fit_kt = bool(o.fit_k_eta_tsr)
+    nf = len(free)
+    nx = nf + _n_tip(fit_k, fit_kt)
     n = data.size
     g = np.sqrt(np.asarray(o.coefficient_weights))
     if 4 * n < nx:
         raise InputError("data set", f"{n} points", f"at least {math.ceil(nx / 4)} points for {nx} unknowns")
-    fun = _lift_function(first, free, fit_k).map(n)
+    fun = _lift_function(first, free, fit_k, fit_kt).map(n)
     Y = np.vstack([data.potential[c] for c in COEFFICIENTS])
     sw = np.sqrt(data.weight)
     scale = g[:, None] * sw[None, :]
@@ -350,11 +392,15 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
         return r, (J * scale[:, :, None]).reshape(4 * n, nx)
 
     def admissible(x: np.ndarray) -> bool:
-        return (not fit_k) or (0.3 < x[-1] < 3.0)
+        if not fit_k:
+            return True
+        return _tip_loss_admissible(float(x[nf]), (x[-2], x[-1]) if fit_kt else first.k_eta_tsr)
 
     x = np.ones(nx)
     if fit_k:
-        x[-1] = float(first.k_eta)
+        x[nf] = float(first.k_eta)
+    if fit_kt:
+        x[-2:] = first.k_eta_tsr
     r, J = evaluate(x)
     cost = float(r @ r)
     history = [cost]
@@ -400,8 +446,9 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
         raise SolverError(f"lift fit (Gauss-Newton) did not converge in {it} iterations: cost {cost:.6g}, "
                           f"factors {np.round(x, 6).tolist()}")
     if fit_k and not admissible(x):
-        raise SolverError(f"lift fit: k_eta = {x[-1]:.4g} outside the model's range (0.3, 3)")
-    params = _params_from_x(first, free, fit_k, x, source="windctl fit")
+        raise SolverError(f"lift fit: k_eta = {x[nf]:.4g} (k_eta_tsr {np.round(x[nf + 1:], 4).tolist()}) "
+                          "outside the model's range (0.3, 3)")
+    params = _params_from_x(first, free, fit_k, x, source="windctl fit", fit_kt=fit_kt)
     factors = {nm: 1.0 for nm in LIFT_PARAMETER_NAMES}
     for k, nm in enumerate(free):
         factors[nm] = float(x[k])
@@ -412,7 +459,7 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
     residuals = {c: residual_stats(m[keys[c]] - data.potential[c], data.weight) for c in COEFFICIENTS}
     return LiftFit(params=params, factors=factors, k_eta=float(params.k_eta), iterations=it, converged=True,
                    cost_history=tuple(history), residuals=residuals,
-                   n_no_root=int(np.count_nonzero(~np.isfinite(m["a"]))))
+                   n_no_root=int(np.count_nonzero(~np.isfinite(m["a"]))), k_eta_tsr=params.k_eta_tsr)
 
 
 # ----------------------------------------------------------------------------------------

@@ -9,6 +9,18 @@ Parameters (paper sections 2.2 and 3)
     shifted by the zero-lift angle, ``beta -> beta + alpha_L0``.
 ``k_eta``
     Tip-loss factor on the disc-average induction.
+``k_eta_tsr``
+    windctl's extension: the tip-loss factor may depend on the tip-speed ratio,
+    ``k_eta(lambda) = k_eta (1 + k_eta_tsr[0] s + k_eta_tsr[1] s^2)`` with
+    ``s = S tanh((lambda / lambda_ref - 1) / S)``, ``lambda_ref`` = 8 and ``S`` = 0.5 (``s`` is
+    ``lambda / 8 - 1`` over the operating range and saturates beyond it, so parked and idling
+    rotors keep a bounded factor). In steady axial flow ``C_P = (1 - a) C_T`` and
+    ``C_T = 4 k a (1 - k a)``, so the lift-only CP depends on ``a`` and ``k`` only: with a
+    constant ``k`` it is constant along a ridge in (pitch, TSR). The BEM's potential CP is not:
+    along its ridge it peaks near the design TSR (tip and wake-swirl losses at low TSR, a twist
+    that no longer matches the inflow at high TSR). A TSR-dependent ``k`` is the one lever of the
+    model on the ratio ``C_P / C_T`` at a given induction, and it gives the model's ridge that
+    shape. Zero (the default) is the paper's model.
 ``cd_x``
     Surge drag coefficient: ``d_x = 1/2 rho A cd_x nu_1 |nu_1|``.
 ``cd_phi``
@@ -53,6 +65,9 @@ __all__ = [
     "CD_PHI_REFERENCE_SPEED",
     "PSI_MAX",
     "drag_angle",
+    "tip_loss_factor",
+    "K_ETA_TSR_REFERENCE",
+    "K_ETA_TSR_SPAN",
 ]
 
 #: Names of the lift parameters in the order (sigma_0..3, t_0..3).
@@ -61,6 +76,10 @@ LIFT_PARAMETER_NAMES = ("sigma_0", "sigma_1", "sigma_2", "sigma_3", "t_0", "t_1"
 CD_PHI_REFERENCE_SPEED = 10.0
 #: Saturation of the representative angle of attack of the drag model [rad].
 PSI_MAX = 0.35
+#: Reference tip-speed ratio of the TSR-dependent tip-loss factor [-].
+K_ETA_TSR_REFERENCE = 8.0
+#: Saturation of its normalised variable ``s`` [-].
+K_ETA_TSR_SPAN = 0.5
 SCHEMA_VERSION = 1
 
 
@@ -78,6 +97,9 @@ class RotorParams:
         Polynomial coefficients in ``V / 10 m/s`` (at most 4).
     cd_phi_aoa : tuple of 2 float
         Linear and quadratic coefficients of the angle-of-attack term (see the module docstring).
+    k_eta_tsr : tuple of 2 float
+        Linear and quadratic coefficients of the TSR dependence of ``k_eta`` (see the module
+        docstring; zero is the paper's constant factor).
     apparent_mass_factor : float
     source : str
         Provenance (``"first estimates"`` or the fit file).
@@ -90,6 +112,7 @@ class RotorParams:
     cd_phi: tuple[float, ...] = (0.0,)
     apparent_mass_factor: float = 1.0
     cd_phi_aoa: tuple[float, float] = (0.0, 0.0)
+    k_eta_tsr: tuple[float, float] = (0.0, 0.0)
     source: str = ""
 
     def __post_init__(self) -> None:
@@ -114,6 +137,14 @@ class RotorParams:
             raise InputError("params.sigma_1", self.sigma[1], "a value > 0")
         if not (0.3 < self.k_eta < 3.0):
             raise InputError("params.k_eta", self.k_eta, "a tip-loss factor in (0.3, 3)")
+        kt = tuple(float(x) for x in self.k_eta_tsr)
+        if len(kt) != 2 or not all(np.isfinite(kt)):
+            raise InputError("params.k_eta_tsr", self.k_eta_tsr, "2 finite coefficients (linear, quadratic)")
+        object.__setattr__(self, "k_eta_tsr", kt)
+        lo, hi = self.tip_loss_range
+        if not (0.3 < lo and hi < 3.0):
+            raise InputError("params.k_eta_tsr", kt, f"coefficients that keep k_eta(tsr) in (0.3, 3) for every "
+                             f"tip-speed ratio (they give {lo:.3g}..{hi:.3g})")
         if not (self.apparent_mass_factor > 0):
             raise InputError("params.apparent_mass_factor", self.apparent_mass_factor, "a value > 0")
 
@@ -121,6 +152,16 @@ class RotorParams:
     def lift_vector(self) -> np.ndarray:
         """``[sigma_0..3, t_0..3]``."""
         return np.array(self.sigma + self.t)
+
+    @property
+    def tip_loss_range(self) -> tuple[float, float]:
+        """Smallest and largest value of ``k_eta(lambda)`` over all tip-speed ratios."""
+        c1, c2 = self.k_eta_tsr
+        s = [-K_ETA_TSR_SPAN, K_ETA_TSR_SPAN]
+        if c2 != 0.0 and abs(c1 / (2 * c2)) < K_ETA_TSR_SPAN:
+            s.append(-c1 / (2 * c2))
+        vals = [self.k_eta * (1 + c1 * x + c2 * x * x) for x in s]
+        return float(min(vals)), float(max(vals))
 
     def cd_phi_at(self, wind_speed: float | np.ndarray) -> np.ndarray:
         """The wind-speed part ``C_D,phi(V)`` of the rotational drag coefficient at ``wind_speed`` [m/s]."""
@@ -144,6 +185,20 @@ def drag_angle(params: "RotorParams", induction: Any, tsr: Any, pitch: Any, *, t
     th = np.tanh if tanh is None else tanh
     raw = (1 - induction) / (0.75 * tsr) - (params.t[2] / params.sigma[2] + pitch)
     return PSI_MAX * th(raw / PSI_MAX)
+
+
+def tip_loss_factor(params: "RotorParams", tsr: Any, *, tanh: Any = None) -> Any:
+    """The tip-loss factor ``k_eta(lambda)`` at tip-speed ratio ``tsr`` (see module docstring).
+
+    Works on NumPy arrays and on CasADi symbols (pass ``tanh=casadi.tanh``); with zero
+    ``k_eta_tsr`` it is the constant ``k_eta``.
+    """
+    c1, c2 = params.k_eta_tsr
+    if isinstance(c1, (int, float)) and isinstance(c2, (int, float)) and c1 == 0.0 and c2 == 0.0:
+        return params.k_eta
+    th = np.tanh if tanh is None else tanh
+    s = K_ETA_TSR_SPAN * th((tsr / K_ETA_TSR_REFERENCE - 1.0) / K_ETA_TSR_SPAN)
+    return params.k_eta * (1.0 + c1 * s + c2 * s * s)
 
 
 def first_estimates(spec: Any, *, airfoil_aware: bool = True) -> RotorParams:
@@ -215,6 +270,8 @@ def save_params(path: str | os.PathLike, params: RotorParams, *, turbine: str, f
         "factors": fac,
         "first_estimates": dict(zip(LIFT_PARAMETER_NAMES, first.lift_vector.tolist())),
         "k_eta": params.k_eta,
+        "k_eta_tsr": {"coefficients": list(params.k_eta_tsr), "variable": "s = S tanh((tsr / tsr_ref - 1) / S)",
+                      "tsr_ref": K_ETA_TSR_REFERENCE, "S": K_ETA_TSR_SPAN},
         "drag": {"cd_x": params.cd_x, "cd_phi": {"coefficients": list(params.cd_phi),
                                                  "variable": "V / 10 m/s", "reference_speed": CD_PHI_REFERENCE_SPEED},
                  "cd_phi_aoa": {"coefficients": list(params.cd_phi_aoa), "variable": "psi [rad]",
@@ -253,9 +310,10 @@ def load_params(path: str | os.PathLike) -> RotorParams:
         drag = doc.get("drag", {})
         cdphi = drag.get("cd_phi", {}).get("coefficients", [0.0])
         aoa = drag.get("cd_phi_aoa", {}).get("coefficients", [0.0, 0.0])
+        ktsr = doc.get("k_eta_tsr", {}).get("coefficients", [0.0, 0.0])
         return RotorParams(tuple(vec[:4]), tuple(vec[4:]), float(doc.get("k_eta", 1.0)), float(drag.get("cd_x", 0.0)),
                            tuple(cdphi), float(doc.get("apparent_mass_factor", 1.0)), source=str(p),
-                           cd_phi_aoa=tuple(aoa))
+                           cd_phi_aoa=tuple(aoa), k_eta_tsr=tuple(ktsr))
     except (KeyError, TypeError, ValueError) as exc:
         raise TurbineFileError(p, f"missing or malformed field ({exc})") from None
 

@@ -55,7 +55,7 @@ from ..errors import InputError, check_finite
 from ..signals import SignalSet
 from .kinematics import blade_azimuths, blade_rotation, rotor_rotation
 from .lift import LiftMoments, rotor_lift
-from .params import CD_PHI_REFERENCE_SPEED, PSI_MAX, RotorParams, default_params
+from .params import CD_PHI_REFERENCE_SPEED, K_ETA_TSR_REFERENCE, K_ETA_TSR_SPAN, PSI_MAX, RotorParams, default_params
 from .rigid_body import BladeInertia, coriolis_matrix, gravity_force, mass_matrix
 from .wake import wake_flow, inflow_rates
 
@@ -110,6 +110,8 @@ PARAMETERS = (
     ("apparent_mass_factor", "-", "Suzuki adjustment of the Pitt-Peters apparent mass"),
     ("cd_phi_aoa_1", "1/rad", "rotational drag, linear angle-of-attack coefficient (windctl extension)"),
     ("cd_phi_aoa_2", "1/rad^2", "rotational drag, quadratic angle-of-attack coefficient (windctl extension)"),
+    ("k_eta_tsr_1", "-", "tip-loss factor, linear tip-speed-ratio coefficient (windctl extension)"),
+    ("k_eta_tsr_2", "-", "tip-loss factor, quadratic tip-speed-ratio coefficient (windctl extension)"),
 )
 
 
@@ -423,12 +425,12 @@ class Plant:
         tau_lift, loads = rotor_lift(nu, phi, pitches, moments, rho)
         nu1 = nu[0]
         Omega_air = -nu[3]  # rotation of the blades relative to the air
+        V_reg = ca.sqrt(V * V + 1e-6)
+        lam_reg = ca.sqrt(Omega_air**2 + 1e-8) * R / V_reg  # tip-speed ratio, smooth at rest and in calm air
         if o.drag:
             vref = V / CD_PHI_REFERENCE_SPEED
             cdphi = P["cd_phi_0"] + P["cd_phi_1"] * vref + P["cd_phi_2"] * vref**2 + P["cd_phi_3"] * vref**3
             # profile drag rising with the representative angle of attack (zero coefficients: the paper)
-            V_reg = ca.sqrt(V * V + 1e-6)
-            lam_reg = ca.sqrt(Omega_air**2 + 1e-6) * R / V_reg
             a_blade = eta[0] / V_reg
             pitch_mean0 = sum(pitches[1:], pitches[0]) / N
             twist_rep = P["t_2"] * P["sigma_2"] / (P["sigma_2"] ** 2 + 1e-12)  # t_2 / sigma_2, finite at sigma_2 = 0
@@ -443,7 +445,9 @@ class Plant:
         tau_drag = ca.vertcat(d_x, 0, 0, d_phi, 0, 0)
 
         # --- wake ----------------------------------------------------------------------------
-        k_eta = P["k_eta"]
+        # tip-loss factor, optionally TSR-dependent (zero k_eta_tsr: the paper's constant)
+        s_tsr = K_ETA_TSR_SPAN * ca.tanh((lam_reg / K_ETA_TSR_REFERENCE - 1.0) / K_ETA_TSR_SPAN)
+        k_eta = P["k_eta"] * (1.0 + P["k_eta_tsr_1"] * s_tsr + P["k_eta_tsr_2"] * s_tsr**2)
         nu_disc = ca.vertcat(nu[0] + (k_eta - 1) * eta[0], nu[1], nu[2])
         flow = wake_flow(nu_disc)
         eta_dot = inflow_rates(eta, tau_lift, flow, rho, R, k_eta, P["apparent_mass_factor"])
@@ -545,7 +549,7 @@ class Plant:
         induction = eta[0] / V_safe
         max_aoa, scope_ok = self._angle_of_attack_check(nu, angles, pitches)
         # Pitt-Peters is unstable beyond a disc-average induction k_eta * a of 0.5
-        validity = ca.if_else(ca.logic_and(P["k_eta"] * induction <= 0.5, scope_ok), 0, 1)
+        validity = ca.if_else(ca.logic_and(k_eta * induction <= 0.5, scope_ok), 0, 1)
         # energy bookkeeping: kinetic energy of the generalized speeds (+ generator)
         KE = 0.5 * ca.mtimes([xi.T, M, xi])
         if o.drivetrain == "rigid":
@@ -638,7 +642,7 @@ class Plant:
         rho = float(self.spec.air_density if air_density is None else air_density)
         if not (np.isfinite(rho) and 0.5 < rho < 2.0):
             raise InputError("air_density", air_density, "a value in (0.5, 2.0) kg/m^3")
-        vals = [rho, *prm.sigma, *prm.t, prm.k_eta, prm.cd_x, *cd, prm.apparent_mass_factor, *prm.cd_phi_aoa]
+        vals = [rho, *prm.sigma, *prm.t, prm.k_eta, prm.cd_x, *cd, prm.apparent_mass_factor, *prm.cd_phi_aoa, *prm.k_eta_tsr]
         return np.array(vals, dtype=float)
 
     def disturbance_vector(self, wind_speed: float, *, wind_direction: float = 0.0, shear_exponent: float = 0.0,

@@ -1,7 +1,8 @@
 """Closed-form steady axial equilibrium of the model (paper eq. 7 and section 3).
 
 In steady axial flow the inflow equation and the lift give (with ``a = eta0 / V`` the
-on-blade induction and ``k = k_eta``)
+on-blade induction and ``k = k_eta(lambda)``, the tip-loss factor, constant in the paper,
+:func:`windctl.model.params.tip_loss_factor`)
 
     4 (1 - k a) k a = (pi lambda / 3) (3 (1 - a) sigma_1 - 2 lambda (t_2 + alpha_0 sigma_2))   (eq. 7)
 
@@ -19,7 +20,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .params import CD_PHI_REFERENCE_SPEED, drag_angle
+from .params import CD_PHI_REFERENCE_SPEED, drag_angle, tip_loss_factor
 
 __all__ = ["axial_coefficients", "scope_stations", "steady_scope_margins", "SCOPE_RADII"]
 
@@ -47,13 +48,13 @@ def axial_coefficients(params: Any, pitch: Any, tsr: Any, wind_speed: Any = None
     Returns
     -------
     dict
-        ``a``, ``ct``, ``cp``, ``cq`` (= cp / tsr), ``cb``, ``cs``, ``ct_lift``, ``cp_lift``.
+        ``a``, ``ct``, ``cp``, ``cq`` (= cp / tsr), ``cb``, ``cs``, ``ct_lift``, ``cp_lift`` and
+        ``k_eta`` (the tip-loss factor at ``tsr``).
         For NumPy input, points without a real root of eq. (7) give NaN.
     """
     s0, s1, s2, s3 = params.sigma
     t0, t1, t2, t3 = params.t
-    k = params.k_eta
-    sym = _is_symbolic(pitch, tsr, wind_speed)
+    sym = _is_symbolic(pitch, tsr, wind_speed, params.k_eta, *params.k_eta_tsr)
     if sym:
         a0, lam = pitch, tsr
         sqrt, fmax, tanh = ca.sqrt, ca.fmax, ca.tanh
@@ -61,6 +62,7 @@ def axial_coefficients(params: Any, pitch: Any, tsr: Any, wind_speed: Any = None
         a0 = np.asarray(pitch, dtype=float)
         lam = np.asarray(tsr, dtype=float)
         sqrt, fmax, tanh = np.sqrt, np.maximum, np.tanh
+    k = tip_loss_factor(params, lam, tanh=tanh)
     T2 = t2 + a0 * s2
     disc = 9 * (4 * k + np.pi * lam * s1) ** 2 + 48 * np.pi * lam * k**2 * (-3 * s1 + 2 * lam * T2)
     a = (12 * k + 3 * np.pi * lam * s1 - sqrt(fmax(disc, 0.0))) / (24 * k**2)
@@ -79,7 +81,8 @@ def axial_coefficients(params: Any, pitch: Any, tsr: Any, wind_speed: Any = None
         cdphi = cdphi + c1 * psi + c2 * psi**2
     ct = ct_l + params.cd_x * (1 - a) ** 2
     cp = cp_l - cdphi * lam**3
-    return {"a": a, "ct": ct, "cp": cp, "cq": cp / lam, "cb": cb, "cs": cs, "ct_lift": ct_l, "cp_lift": cp_l}
+    return {"a": a, "ct": ct, "cp": cp, "cq": cp / lam, "cb": cb, "cs": cs, "ct_lift": ct_l, "cp_lift": cp_l,
+            "k_eta": k}
 
 
 def scope_stations(spec: Any, max_count: int = 18) -> dict[str, np.ndarray]:
@@ -113,12 +116,13 @@ def steady_scope_margins(spec: Any, params: Any, pitch: Any, tsr: Any, wind_spee
 
     Entries: ``aoa_max - aoa`` and ``aoa - aoa_min`` at each :func:`scope_stations` station (the
     steady section angle of attack ``atan2(1 - a, lambda r / R) - (twist + pitch)``, as the
-    plant's ``validity`` computes it) and ``0.5 - k_eta a`` (Pitt-Peters is unstable beyond a
+    plant's ``validity`` computes it) and ``0.5 - k_eta(lambda) a`` (Pitt-Peters is unstable beyond a
     disc-average induction of 0.5). CasADi symbols in, a CasADi column out; NumPy scalars in,
     a NumPy vector out.
     """
     st = scope_stations(spec, max_count)
-    a = axial_coefficients(params, pitch, tsr, wind_speed)["a"]
+    coef = axial_coefficients(params, pitch, tsr, wind_speed)
+    a = coef["a"]
     R = float(spec.rotor.tip_radius)
     sym = _is_symbolic(pitch, tsr)
     atan2 = ca.atan2 if sym else np.arctan2
@@ -126,5 +130,5 @@ def steady_scope_margins(spec: Any, params: Any, pitch: Any, tsr: Any, wind_spee
     for r, b, lo, hi in zip(st["radius"], st["twist"], st["aoa_min"], st["aoa_max"]):
         aoa = atan2(1 - a, tsr * r / R) - (b + pitch)
         rows += [hi - aoa, aoa - lo]
-    rows.append(0.5 - params.k_eta * a)
+    rows.append(0.5 - coef["k_eta"] * a)
     return ca.vertcat(*rows) if sym else np.array([float(v) for v in rows])
