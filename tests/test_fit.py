@@ -2,9 +2,9 @@
 
 Tolerances of the shipped NREL-5MW fit against an independent BEM data set (seed 11, 500
 points drawn; the fit used seed 0), weighted RMS of model minus BEM in the model's
-normalisation: potential CT, CP, CB 0.012 and CS 0.008 (obtained: 0.0092, 0.0088, 0.0088,
-0.0057; on the fit's own data 0.0075, 0.0072, 0.0078, 0.0050); full CT and CP with the drag
-model 0.015 (obtained 0.0094, 0.0117). The plant's trimmed equilibria equal the closed form
+normalisation: potential CT, CP, CB 0.012 and CS 0.008 (obtained with the set fitted with the
+TSR-dependent k_eta and the CP weight 10: 0.0103, 0.0072, 0.0086, 0.0052; on the fit's own data
+0.0092, 0.0061, 0.0077, 0.0046); full CT and CP with the drag model 0.015 (obtained 0.0104, 0.0078). The plant's trimmed equilibria equal the closed form
 to 1e-6 and the BEM within 0.03 in CT and CP at points near the trajectory.
 """
 
@@ -99,6 +99,30 @@ def test_fit_without_tsr_dependence_is_the_papers_model(first: RotorParams) -> N
     np.testing.assert_allclose(flat.k_eta_tsr, (0.0, 0.0), atol=1e-6)
     with pytest.raises(InputError, match="fit_k_eta_tsr"):
         FitOptions(fit_k_eta=False)
+
+
+def test_tip_loss_parameters_are_checked_and_round_trip(tmp_path, first: RotorParams) -> None:
+    from windctl.errors import TurbineFileError
+    from windctl.model.params import save_params, tip_loss_factor
+
+    p = dataclasses.replace(first, k_eta=0.8, k_eta_tsr=(0.1, -0.6))
+    lo, hi = p.tip_loss_range
+    lam = np.linspace(0.0, 60.0, 3001)
+    k = tip_loss_factor(p, lam)
+    assert lo <= k.min() and k.max() <= hi and k.max() - k.min() > 0.05
+    assert tip_loss_factor(first, lam) == first.k_eta      # zero coefficients: the paper's constant
+    for bad, what in (((1.0,), "2 finite"), ((math.nan, 0.0), "2 finite"), ((0.0, -10.0), r"in \(0.3, 3\)")):
+        with pytest.raises(InputError, match="k_eta_tsr") as ei:
+            dataclasses.replace(first, k_eta=0.8, k_eta_tsr=bad)
+        assert ei.match(what)
+    path = save_params(tmp_path / "p.json", p, turbine="nrel5mw", first=first)
+    back = load_params(path)
+    assert back.k_eta_tsr == p.k_eta_tsr and back.k_eta == p.k_eta
+    doc = json.loads(path.read_text())
+    doc["k_eta_tsr"]["tsr_ref"] = 9.0
+    path.write_text(json.dumps(doc))
+    with pytest.raises(TurbineFileError, match="tsr_ref"):
+        load_params(path)
 
 
 def test_drag_fit_recovers_cd_x_and_the_curve(first: RotorParams) -> None:

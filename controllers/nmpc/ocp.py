@@ -248,7 +248,7 @@ class OCP:
         ``P = [x0 (nx), Theta (nth (N+1), column-major), p, w]``; ``g = [x_0 - x0; defects
         (nx N); c(x_k) - s_k (ns N, k = 1..N)]``.
         """
-        N, nx, ns = self.N, self.nx, self.ns
+        N, nx = self.N, self.nx
         lay = self.layout
         z = ca.MX.sym("z", lay.nz)
         P = ca.MX.sym("P", nx + self.nth * (N + 1) + self.model.n_params + self.nw)

@@ -340,7 +340,6 @@ class RTISolver:
         except Exception as exc:  # noqa: BLE001 - OSQP raises its own exception types; a failure is reported
             self._osqp = None
             return QPResult(False, f"osqp error: {type(exc).__name__}: {exc}", 0, time.perf_counter() - t0, 0.0, t1 - t0)
-        t2 = time.perf_counter()
         info = res.info
         status = str(info.status)
         ok = int(info.status_val) in (1, 2) and res.x is not None and np.all(np.isfinite(res.x))

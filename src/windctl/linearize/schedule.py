@@ -347,7 +347,7 @@ def _solve_point(ctx: _Context, free: Free, V: float, omega: float, pitch: float
     args = (q, d, ctx.p)
     sol = damped_newton(lambda zz: prob.res(zz, *args), lambda zz: prob.resjac(zz, *args), z0, tol=ctx.tol,
                         max_iter=ctx.max_iter, last_bounds=bounds, max_halvings=25)
-    z, res, J, msg = sol.z, sol.residual, sol.jacobian, sol.message
+    z, J, msg = sol.z, sol.jacobian, sol.message
     ctx.solves += 1
     if msg:
         return None, f"{free} trim at {V:.4g} m/s: {msg}"

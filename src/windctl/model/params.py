@@ -310,7 +310,11 @@ def load_params(path: str | os.PathLike) -> RotorParams:
         drag = doc.get("drag", {})
         cdphi = drag.get("cd_phi", {}).get("coefficients", [0.0])
         aoa = drag.get("cd_phi_aoa", {}).get("coefficients", [0.0, 0.0])
-        ktsr = doc.get("k_eta_tsr", {}).get("coefficients", [0.0, 0.0])
+        kdoc = doc.get("k_eta_tsr", {})
+        ktsr = kdoc.get("coefficients", [0.0, 0.0])
+        for key, ours in (("tsr_ref", K_ETA_TSR_REFERENCE), ("S", K_ETA_TSR_SPAN)):
+            if key in kdoc and float(kdoc[key]) != ours:
+                raise TurbineFileError(p, f"k_eta_tsr.{key} = {kdoc[key]!r}, expected {ours} (this windctl's definition)")
         return RotorParams(tuple(vec[:4]), tuple(vec[4:]), float(doc.get("k_eta", 1.0)), float(drag.get("cd_x", 0.0)),
                            tuple(cdphi), float(doc.get("apparent_mass_factor", 1.0)), source=str(p),
                            cd_phi_aoa=tuple(aoa), k_eta_tsr=tuple(ktsr))
