@@ -771,8 +771,10 @@ def paper_table(spec: TurbineSpec, params: RotorParams, wind_speed: float = 8.0,
 
     ``model`` and ``bem`` are the optima over both variables — the model's within its stated
     scope (no stalled section, disc-average induction <= 0.5, as the fitting data); the
-    unconstrained model maximum (``model_unconstrained``) lies in the stalled region the data
-    set excludes, where the linear-lift model has no information. ``model_at_bem_pitch`` is the
+    unconstrained model maximum is ``model_unconstrained`` (for the paper's model, whose CP has a
+    ridge, it lies on the edge of the search box in the stalled region the data set excludes,
+    where the linear-lift model has no information; with the TSR-dependent ``k_eta`` both are
+    the same interior point). ``model_at_bem_pitch`` is the
     model's optimum tip-speed ratio at the BEM's optimal pitch; ``bar`` says whether the
     model is within ``cp_tol`` of the BEM's CP* and ``tsr_rtol`` of its TSR*.
     """
