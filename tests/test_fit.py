@@ -3,8 +3,8 @@
 Tolerances of the shipped NREL-5MW fit against an independent BEM data set (seed 11, 500
 points drawn; the fit used seed 0), weighted RMS of model minus BEM in the model's
 normalisation: potential CT, CP, CB 0.012 and CS 0.008 (obtained with the set fitted with the
-TSR-dependent k_eta and the CP weight 10: 0.0103, 0.0072, 0.0086, 0.0052; on the fit's own data
-0.0092, 0.0061, 0.0077, 0.0046); full CT and CP with the drag model 0.015 (obtained 0.0104, 0.0078). The plant's trimmed equilibria equal the closed form
+TSR-dependent k_eta and the CP weight 10: 0.0101, 0.0073, 0.0087, 0.0053; on the fit's own data
+0.0091, 0.0061, 0.0078, 0.0047); full CT and CP with the drag model 0.015 (obtained 0.0103, 0.0079). The plant's trimmed equilibria equal the closed form
 to 1e-6 and the BEM within 0.03 in CT and CP at points near the trajectory.
 """
 
@@ -97,8 +97,12 @@ def test_fit_without_tsr_dependence_is_the_papers_model(first: RotorParams) -> N
     pot = {"ct": c["ct_lift"], "cp": c["cp_lift"], "cb": c["cb"], "cs": c["cs"]}
     flat = fit_lift(first, FitDataset(data.pitch, data.tsr, data.wind_speed, data.weight, pot), FitOptions(xtol=1e-12))
     np.testing.assert_allclose(flat.k_eta_tsr, (0.0, 0.0), atol=1e-6)
+    assert "k_eta_tsr" not in fixed.fitted and "k_eta_tsr" in flat.fitted
+    # k_eta held at its first estimate, its TSR dependence fitted
+    both = fit_lift(first, data, FitOptions(fit_k_eta=False))
+    assert both.k_eta == first.k_eta and any(both.k_eta_tsr) and "k_eta" not in both.fitted
     with pytest.raises(InputError, match="fit_k_eta_tsr"):
-        FitOptions(fit_k_eta=False)
+        FitOptions(fit_k_eta_tsr=1)
 
 
 def test_tip_loss_parameters_are_checked_and_round_trip(tmp_path, first: RotorParams) -> None:
@@ -111,14 +115,24 @@ def test_tip_loss_parameters_are_checked_and_round_trip(tmp_path, first: RotorPa
     k = tip_loss_factor(p, lam)
     assert lo <= k.min() and k.max() <= hi and k.max() - k.min() > 0.05
     assert tip_loss_factor(first, lam) == first.k_eta      # zero coefficients: the paper's constant
-    for bad, what in (((1.0,), "2 finite"), ((math.nan, 0.0), "2 finite"), ((0.0, -10.0), r"in \(0.3, 3\)")):
+    for bad, what in (((1.0,), "2 finite"), ((math.nan, 0.0), "2 finite"), ((0.0, -20.0), r"in \(0.3, 3\)")):
         with pytest.raises(InputError, match="k_eta_tsr") as ei:
             dataclasses.replace(first, k_eta=0.8, k_eta_tsr=bad)
         assert ei.match(what)
     path = save_params(tmp_path / "p.json", p, turbine="nrel5mw", first=first)
     back = load_params(path)
-    assert back.k_eta_tsr == p.k_eta_tsr and back.k_eta == p.k_eta
+    assert dataclasses.replace(back, source=p.source) == p
     doc = json.loads(path.read_text())
+    assert doc["schema_version"] == 2
+    # a version-1 file (before k_eta_tsr) still reads, as the paper's constant factor
+    old = {k: v for k, v in doc.items() if k != "k_eta_tsr"}
+    old["schema_version"] = 1
+    (tmp_path / "v1.json").write_text(json.dumps(old))
+    assert load_params(tmp_path / "v1.json").k_eta_tsr == (0.0, 0.0)
+    old["schema_version"] = 3
+    (tmp_path / "v3.json").write_text(json.dumps(old))
+    with pytest.raises(TurbineFileError, match="schema_version"):
+        load_params(tmp_path / "v3.json")
     doc["k_eta_tsr"]["tsr_ref"] = 9.0
     path.write_text(json.dumps(doc))
     with pytest.raises(TurbineFileError, match="tsr_ref"):
@@ -223,7 +237,8 @@ def test_shipped_set_matches_an_independent_bem_data_set(nrel5mw: TurbineSpec, s
 
 def test_shipped_file_records_the_fit(shipped: RotorParams) -> None:
     doc = json.loads(open(shipped.source).read())
-    assert doc["schema_version"] == 1 and doc["turbine"] == "nrel5mw"
+    assert doc["schema_version"] == 2 and doc["turbine"] == "nrel5mw"
+    assert doc["fit"]["fitted"] == list(FITTED_FACTORS) + ["k_eta", "k_eta_tsr"]
     assert set(doc["factors"]) >= set(FITTED_FACTORS) and doc["factors"]["t_0"] == 1.0
     assert 1 <= doc["fit"]["iterations"] <= 10
     assert set(doc["fit"]["residuals"]) == {"ct", "cp", "cb", "cs"}
@@ -301,8 +316,9 @@ def test_paper_model_cp_has_a_ridge_so_its_optimum_sits_on_the_pitch_bound(shipp
 def test_tsr_dependent_tip_loss_gives_the_ridge_the_bems_shape(nrel5mw: TurbineSpec, shipped: RotorParams) -> None:
     """Along its ridge (max over pitch at each TSR) the BEM's potential CP peaks near the design
     TSR; the fitted k_eta(lambda) gives the model's ridge that shape (max over pitch on a 0.05 deg
-    grid at TSR 6, 7, 8.5, 10, 11 -- BEM 0.495 0.515 0.519 0.514 0.507, model 0.508 0.518 0.525
-    0.520 0.514 when written; the model sits 0.003-0.013 above, most at low TSR)."""
+    grid at TSR 6, 7, 8.5, 10, 11 -- BEM 0.495 0.515 0.519 0.514 0.507, model 0.510 0.518 0.525
+    0.521 0.518 when written; the model sits 0.003-0.015 above, most at the ends, where the
+    factor's TSR dependence saturates)."""
     assert any(shipped.k_eta_tsr)
     pg = np.radians(np.linspace(-6.0, 4.0, 201))
     lams = np.array([6.0, 7.0, 8.5, 10.0, 11.0])
@@ -312,7 +328,8 @@ def test_tsr_dependent_tip_loss_gives_the_ridge_the_bems_shape(nrel5mw: TurbineS
     assert np.argmax(bem_ridge) not in (0, lams.size - 1)     # an interior peak in the BEM ...
     assert np.argmax(model_ridge) not in (0, lams.size - 1)   # ... and in the model
     assert np.argmax(model_ridge) == np.argmax(bem_ridge)
-    np.testing.assert_allclose(model_ridge, bem_ridge, atol=0.015)
+    np.testing.assert_allclose(model_ridge, bem_ridge, atol=0.02)
+    assert abs(model_ridge[2] - bem_ridge[2]) < 0.008    # near the design TSR
     # the curvature has the BEM's sign and size on both sides of the peak
     for r in (bem_ridge, model_ridge):
         assert 0.01 < r.max() - r[0] < 0.03 and 0.005 < r.max() - r[-1] < 0.03

@@ -350,7 +350,7 @@ def test_statespace_export_round_trip(lin14):
     assert ctrl_only.ninputs == lin14.n_inputs
     _assert_same(LinearModel.from_statespace(ctrl_only), lin14)
     # python-control agrees on the poles
-    np.testing.assert_allclose(_sorted_eigs(control.poles(sys_)), _sorted_eigs(lin14.eigenvalues()))
+    _assert_same_eigs(control.poles(sys_), lin14.eigenvalues(), atol=1e-7)
 
 
 def test_load_rejects_other_files(tmp_path):
@@ -369,11 +369,17 @@ def test_linear_model_is_immutable(lin14):
         lin14.wind_speed = 3.0  # type: ignore[misc]
 
 
-def _sorted_eigs(z) -> np.ndarray:
-    """Eigenvalues in a canonical order that repeated eigenvalues (three identical pitch
-    actuators) cannot scramble: by real part, then imaginary part, both rounded to 1e-8."""
-    z = np.asarray(z, dtype=complex)
-    return z[np.lexsort((np.round(z.imag, 8), np.round(z.real, 8)))]
+def _assert_same_eigs(a, b, atol: float = 1e-9) -> None:
+    """The two spectra are the same multiset: each eigenvalue of ``a`` is paired with one of ``b``
+    by a minimum-distance assignment (repeated eigenvalues, e.g. three identical pitch actuators,
+    cannot be scrambled by an ordering), and every pair agrees within ``atol`` relative to 1 + |z|."""
+    from scipy.optimize import linear_sum_assignment
+
+    a, b = np.asarray(a, dtype=complex).ravel(), np.asarray(b, dtype=complex).ravel()
+    assert a.size == b.size
+    cost = np.abs(a[:, None] - b[None, :])
+    i, j = linear_sum_assignment(cost)
+    assert np.all(cost[i, j] <= atol * (1.0 + np.abs(a[i]))), np.max(cost[i, j])
 
 
 # ----------------------------------------------------------------------------------------
@@ -395,8 +401,7 @@ def test_close_loop_continuous_matches_python_control_interconnect(lin14):
     plant_sys = m.to_statespace()
     ref = control.interconnect([plant_sys, ctrl], inplist=["generator_torque_command"] + list(m.disturbance_names),
                                outlist=list(m.output_names))
-    np.testing.assert_allclose(_sorted_eigs(cl.eigenvalues()), _sorted_eigs(np.linalg.eigvals(ref.A)),
-                               rtol=1e-9, atol=1e-9)
+    _assert_same_eigs(cl.eigenvalues(), np.linalg.eigvals(ref.A), atol=1e-9)
     w = np.array([0.05, 0.5, 2.0])
     G = cl.frequency_response(w, inputs=["wind_speed"], outputs=["rotor_speed"])[:, 0, 0]
     Gref = np.array([ref(1j * wk)[m.output_index("rotor_speed"), 1] for wk in w])
@@ -413,8 +418,7 @@ def test_close_loop_discrete_controller(lin14):
     ref = control.interconnect([md.to_statespace(), k], inplist=["pitch_command_2", "pitch_command_3",
                                                                  "generator_torque_command", *m.disturbance_names],
                                outlist=["rotor_speed"])
-    np.testing.assert_allclose(_sorted_eigs(cl.eigenvalues()), _sorted_eigs(np.linalg.eigvals(ref.A)),
-                               atol=1e-10)
+    _assert_same_eigs(cl.eigenvalues(), np.linalg.eigvals(ref.A), atol=1e-10)
     with pytest.raises(InputError):
         close_loop(m, control.ss([], [], [], [[1.0]], inputs=["rotor_speed"], outputs=["not_an_input"]))
     with pytest.raises(InputError):

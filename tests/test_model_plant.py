@@ -54,7 +54,7 @@ def paper_axial(pitch: float, tsr: float, prm: RotorParams, wind: float) -> dict
     C_Dx (1 - a)^2 to CT; d_phi = -1/2 rho A R^3 C_Dphi(V) Omega^2 removes C_Dphi lambda^3 from CP.
     windctl's extension: C_Dphi also has c1 psi + c2 psi^2 with the representative angle of attack
     psi = 0.35 tanh(((1 - a) / (0.75 lambda) - (t_2 / sigma_2 + alpha_0)) / 0.35), and the tip-loss
-    factor depends on the TSR, k = k_eta (1 + c1 s + c2 s^2) with s = 0.5 tanh((lambda / 8 - 1) / 0.5).
+    factor depends on the TSR, k = k_eta (1 + c1 s + c2 s^2) with s = 0.25 tanh((lambda / 8 - 1) / 0.25).
     """
     s0, s1, s2, s3 = prm.sigma
     _, t1, t2, t3 = prm.t
@@ -75,7 +75,7 @@ def paper_axial(pitch: float, tsr: float, prm: RotorParams, wind: float) -> dict
 
 
 def _tip_loss(prm: RotorParams, tsr: float) -> float:
-    s = 0.5 * math.tanh((tsr / 8.0 - 1.0) / 0.5)
+    s = 0.25 * math.tanh((tsr / 8.0 - 1.0) / 0.25)
     return prm.k_eta * (1.0 + prm.k_eta_tsr[0] * s + prm.k_eta_tsr[1] * s * s)
 
 
@@ -303,10 +303,10 @@ def test_pitch_step_dynamic_inflow_overshoot(plant_factory) -> None:
     sign, then both recover monotonically as the Pitt-Peters states settle to the new trim.
     Reproduce the printed figures with:
         pytest tests/test_model_plant.py -k overshoot -s
-    (measured with the first-estimate parameters, dt 0.02 s: overshoot ratio 2.46 for the torque
-    and 1.54 for the thrust; the excess decays to 1/e in 3.70 s (torque) and 3.52 s (thrust);
-    an exponential fitted over 90 %..2 % of the excess gives 3.40 s and 3.35 s, so the decay is
-    not a single exponential). Outputs are azimuth-averaged at each sample (the 5 deg tilt
+    (measured with the shipped parameter set, dt 0.02 s: overshoot ratio 3.34 for the torque
+    and 1.63 for the thrust; the excess decays to 1/e in 3.42 s (torque) and 3.22 s
+    (thrust); an exponential fitted over 90 %..2 % of the excess gives 3.14 s and 3.09 s, so
+    the decay is not a single exponential; the first-estimate parameters give a torque ratio of 2.46). Outputs are azimuth-averaged at each sample (the 5 deg tilt
     gives a 3P ripple of ~2e-5 of the change).
     """
     plant = plant_factory(pitch_actuator=False)
@@ -377,6 +377,7 @@ def _own_aoa_in_range(plant: Plant, a: float, omega: float, pitch: float, V: flo
 
 @pytest.mark.parametrize("pitch,tsr,expected,why", [
     (0.0, 7.5, 0, "normal operating point"),
+    (0.0, 16.0, 1, "k_eta a > 0.5 (very high TSR)"),
     (-0.1, 7.5, 1, "k_eta a > 0.5 (negative pitch, lift still linear)"),
     (0.0, 3.0, 1, "stalled inner sections (very low TSR)"),
     (0.0, 7.0, 0, "lower TSR at fine pitch, still in scope"),
@@ -390,7 +391,7 @@ def test_validity_flag(plant_factory, nrel5mw_untilted, pitch, tsr, expected, wh
     ka = _tip_loss(plant.params, tsr) * a  # Pitt-Peters' limit is on the disc-average induction
     own = 0 if (ka <= 0.5 and _own_aoa_in_range(plant, a, omega, pitch)) else 1
     assert own == expected, f"own criterion disagrees for {why}"
-    if tsr == 7.5 and pitch < 0:
+    if tsr == 16.0 or (tsr == 7.5 and pitch < 0):
         assert ka > 0.5 and _own_aoa_in_range(plant, a, omega, pitch)  # only the induction trips it
     if tsr == 6.5:
         assert ka < 0.5 and not _own_aoa_in_range(plant, a, omega, pitch)  # only the angle of attack

@@ -32,8 +32,9 @@ ridge in (pitch, tip-speed ratio), and the rotational drag ``-C_D,phi tsr^3`` on
 ridge towards low tip-speed ratios: the model's ``C_P`` has no interior maximum over both
 variables and the optimiser ends on the edge of its search region (``on_bound``). The
 BEM's potential ``C_P`` peaks along its ridge near the design tip-speed ratio; the
-TSR-dependent ``k_eta(lambda)`` reproduces that shape and, with the drag, gives the model an
-interior optimum (``FitOptions(fit_k_eta_tsr=False, drag_aoa=False)`` is the paper's model).
+TSR-dependent ``k_eta(lambda)`` reproduces that shape and, with the angle-of-attack drag, gives
+the model an interior optimum near the BEM's (``FitOptions(fit_k_eta_tsr=False, drag_aoa=False)``
+is the paper's model; ``benchmarks/fit_ablation.py`` compares the variants).
 """
 
 from __future__ import annotations
@@ -120,8 +121,8 @@ class FitOptions:
         Fit ``k_eta`` (default True); otherwise it stays at the first estimate.
     fit_k_eta_tsr : bool
         Also fit the tip-speed-ratio dependence of ``k_eta`` (two coefficients, windctl's
-        extension; default True, needs ``fit_k_eta``). False keeps ``first.k_eta_tsr`` (zero for
-        first estimates: the paper's constant factor).
+        extension; default True; with ``fit_k_eta=False`` they scale the fixed ``first.k_eta``).
+        False keeps ``first.k_eta_tsr`` (zero for first estimates: the paper's constant factor).
     """
 
     max_iter: int = 50
@@ -156,8 +157,6 @@ class FitOptions:
             raise InputError("FitOptions.drag_aoa", self.drag_aoa, "True or False")
         if not isinstance(self.fit_k_eta_tsr, (bool, np.bool_)):
             raise InputError("FitOptions.fit_k_eta_tsr", self.fit_k_eta_tsr, "True or False")
-        if self.fit_k_eta_tsr and not self.fit_k_eta:
-            raise InputError("FitOptions.fit_k_eta_tsr", True, "False when fit_k_eta is False (its coefficients scale k_eta)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,7 +172,9 @@ class LiftFit:
         Adjustment factor of every lift parameter (``t_0`` and unfitted ones: 1).
     k_eta : float
     k_eta_tsr : tuple of 2 float
-        ``(0, 0)`` unless ``FitOptions.fit_k_eta_tsr``.
+        Fitted if ``FitOptions.fit_k_eta_tsr``, else ``first.k_eta_tsr``.
+    fitted : tuple of str
+        Names of the estimated parameters (the factors, ``k_eta``, ``k_eta_tsr``).
     iterations : int
         Gauss-Newton steps taken.
     converged : bool
@@ -194,6 +195,7 @@ class LiftFit:
     residuals: dict[str, dict[str, float]]
     n_no_root: int
     k_eta_tsr: tuple[float, float] = (0.0, 0.0)
+    fitted: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -244,7 +246,7 @@ class FitResult:
             "iterations": self.lift.iterations,
             "converged": self.lift.converged,
             "cost_history": list(self.lift.cost_history),
-            "fitted": list(FITTED_FACTORS) + ["k_eta"] + (["k_eta_tsr"] if any(self.lift.k_eta_tsr) else []),
+            "fitted": list(self.lift.fitted),
             "residuals": {c: dict(v) for c, v in self.lift.residuals.items()},
             "drag_residuals": {c: dict(v) for c, v in self.drag.residuals.items()},
             "total_residuals": {c: dict(v) for c, v in self.total_residuals.items()},
@@ -392,9 +394,10 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
         return r, (J * scale[:, :, None]).reshape(4 * n, nx)
 
     def admissible(x: np.ndarray) -> bool:
-        if not fit_k:
+        if not (fit_k or fit_kt):
             return True
-        return _tip_loss_admissible(float(x[nf]), (x[-2], x[-1]) if fit_kt else first.k_eta_tsr)
+        return _tip_loss_admissible(float(x[nf]) if fit_k else first.k_eta,
+                                    (x[-2], x[-1]) if fit_kt else first.k_eta_tsr)
 
     x = np.ones(nx)
     if fit_k:
@@ -445,9 +448,9 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
     if not (converged and np.isfinite(cost)):
         raise SolverError(f"lift fit (Gauss-Newton) did not converge in {it} iterations: cost {cost:.6g}, "
                           f"factors {np.round(x, 6).tolist()}")
-    if fit_k and not admissible(x):
-        raise SolverError(f"lift fit: k_eta = {x[nf]:.4g} (k_eta_tsr {np.round(x[nf + 1:], 4).tolist()}) "
-                          "outside the model's range (0.3, 3)")
+    if not admissible(x):
+        raise SolverError(f"lift fit: k_eta(tsr) outside the model's range (0.3, 3): "
+                          f"tip-loss parameters {np.round(x[nf:], 4).tolist()}")
     params = _params_from_x(first, free, fit_k, x, source="windctl fit", fit_kt=fit_kt)
     factors = {nm: 1.0 for nm in LIFT_PARAMETER_NAMES}
     for k, nm in enumerate(free):
@@ -459,7 +462,8 @@ def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = 
     residuals = {c: residual_stats(m[keys[c]] - data.potential[c], data.weight) for c in COEFFICIENTS}
     return LiftFit(params=params, factors=factors, k_eta=float(params.k_eta), iterations=it, converged=True,
                    cost_history=tuple(history), residuals=residuals,
-                   n_no_root=int(np.count_nonzero(~np.isfinite(m["a"]))), k_eta_tsr=params.k_eta_tsr)
+                   n_no_root=int(np.count_nonzero(~np.isfinite(m["a"]))), k_eta_tsr=params.k_eta_tsr,
+                   fitted=tuple(free) + (("k_eta",) if fit_k else ()) + (("k_eta_tsr",) if fit_kt else ()))
 
 
 # ----------------------------------------------------------------------------------------

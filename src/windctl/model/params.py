@@ -12,9 +12,11 @@ Parameters (paper sections 2.2 and 3)
 ``k_eta_tsr``
     windctl's extension: the tip-loss factor may depend on the tip-speed ratio,
     ``k_eta(lambda) = k_eta (1 + k_eta_tsr[0] s + k_eta_tsr[1] s^2)`` with
-    ``s = S tanh((lambda / lambda_ref - 1) / S)``, ``lambda_ref`` = 8 and ``S`` = 0.5 (``s`` is
-    ``lambda / 8 - 1`` over the operating range and saturates beyond it, so parked and idling
-    rotors keep a bounded factor). In steady axial flow ``C_P = (1 - a) C_T`` and
+    ``s = S tanh((lambda / lambda_ref - 1) / S)``, ``lambda_ref`` = 8 and ``S`` = 0.25: ``s``
+    follows ``lambda / 8 - 1`` near the design TSR and saturates below TSR 4 and above 12, about
+    the range of the fitting data, so the factor is held constant (not extrapolated) beyond it,
+    and parked or idling rotors keep a bounded factor. ``lambda = |Omega| R / V`` with the
+    free-stream hub wind speed ``V`` (tower motion, tilt and yaw do not enter it). In steady axial flow ``C_P = (1 - a) C_T`` and
     ``C_T = 4 k a (1 - k a)``, so the lift-only CP depends on ``a`` and ``k`` only: with a
     constant ``k`` it is constant along a ridge in (pitch, TSR). The BEM's potential CP is not:
     along its ridge it peaks near the design TSR (tip and wake-swirl losses at low TSR, a twist
@@ -35,7 +37,9 @@ Parameters (paper sections 2.2 and 3)
     plus pitch. With the paper's ``C_D,phi(V)`` alone the lift-only CP is constant along a ridge
     in (pitch, TSR) (it depends on ``a`` only) and ``-C_D,phi lambda^3`` merely tilts the ridge
     towards low TSR, so the model has no interior CP optimum; the angle-of-attack term (rising
-    profile drag as sections approach stall) gives one. Zero (the default) is the paper's model.
+    profile drag as sections approach stall) bends the ridge, and together with the
+    TSR-dependent ``k_eta`` gives an interior optimum near the BEM's (for the NREL-5MW neither
+    term alone does: ``benchmarks/fit_ablation.py``). Zero (the default) is the paper's model.
 ``apparent_mass_factor``
     Suzuki's adjustment ``k_m`` of the Pitt-Peters apparent mass (default 1).
 
@@ -79,8 +83,10 @@ PSI_MAX = 0.35
 #: Reference tip-speed ratio of the TSR-dependent tip-loss factor [-].
 K_ETA_TSR_REFERENCE = 8.0
 #: Saturation of its normalised variable ``s`` [-].
-K_ETA_TSR_SPAN = 0.5
-SCHEMA_VERSION = 1
+K_ETA_TSR_SPAN = 0.25
+#: Version written by :func:`save_params` (2: ``k_eta_tsr``; version-1 files, without it, are read).
+SCHEMA_VERSION = 2
+READABLE_SCHEMA_VERSIONS = (1, 2)
 
 
 @dataclass(frozen=True)
@@ -301,8 +307,9 @@ def load_params(path: str | os.PathLike) -> RotorParams:
         raise TurbineFileError(p, "parameter file not found") from None
     except (OSError, json.JSONDecodeError) as exc:
         raise TurbineFileError(p, f"not a readable JSON parameter file ({exc})") from None
-    if not isinstance(doc, dict) or doc.get("schema_version") != SCHEMA_VERSION:
-        raise TurbineFileError(p, f"schema_version {doc.get('schema_version') if isinstance(doc, dict) else None!r}, expected {SCHEMA_VERSION}")
+    if not isinstance(doc, dict) or doc.get("schema_version") not in READABLE_SCHEMA_VERSIONS:
+        raise TurbineFileError(p, f"schema_version {doc.get('schema_version') if isinstance(doc, dict) else None!r}, "
+                                  f"expected one of {READABLE_SCHEMA_VERSIONS}")
     try:
         first = np.array([doc["first_estimates"][n] for n in LIFT_PARAMETER_NAMES], dtype=float)
         fac = np.array([doc["factors"].get(n, 1.0) for n in LIFT_PARAMETER_NAMES], dtype=float)
