@@ -406,8 +406,24 @@ def test_fit_cli_in_process(tmp_path, capsys) -> None:
     assert main(["surface", "--source", "model", "--params", str(out), "--out", str(tmp_path / "s.txt")]) == 0
 
 
+def test_fit_cli_paper_model(tmp_path, capsys) -> None:
+    """--model paper fits the paper's model: no TSR dependence of k_eta, no angle-of-attack drag,
+    and (the ridge) an optimum on the edge of the scope, reported as such."""
+    out = tmp_path / "paper.json"
+    assert main(["fit", "--out", str(out), "--n-points", "300", "--model", "paper", "--cp-weight", "1",
+                 "--no-progress", "--no-plot"]) == 0
+    doc = json.loads(out.read_text())
+    p = load_params(out)
+    assert p.k_eta_tsr == (0.0, 0.0) and p.cd_phi_aoa == (0.0, 0.0)
+    assert "k_eta_tsr" not in doc["fit"]["fitted"] and doc["provenance"]["fit_options"]["coefficient_weights"][1] == 1.0
+    assert doc["table"]["model"]["on_bound"] and not doc["table"]["bar"]["met"]
+    assert "not within the bar" in capsys.readouterr().err
+
+
 def test_fit_cli_errors(tmp_path, capsys) -> None:
     assert main(["fit", "--out", str(tmp_path / "p.json"), "--n-points", "0", "--no-progress"]) == 1
     assert "n_points" in capsys.readouterr().err
+    assert main(["fit", "--out", str(tmp_path / "p.json"), "--cp-weight", "0", "--no-progress"]) == 1
+    assert "--cp-weight" in capsys.readouterr().err
     assert main(["fit", "--out", str(tmp_path), "--no-progress"]) == 1
     assert "--out" in capsys.readouterr().err

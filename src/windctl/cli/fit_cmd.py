@@ -39,6 +39,11 @@ def register(subparsers: Any) -> None:
                    help="how the BEM reads the polars (default smoothing-spline, CCBlade's)")
     p.add_argument("--cd-phi-terms", type=int, default=None, choices=(1, 2, 3, 4),
                    help="coefficients of the rotational drag polynomial in V/10 m/s (default: FitOptions')")
+    p.add_argument("--model", default="windctl", choices=("windctl", "paper"),
+                   help="'windctl' (default): with the TSR-dependent tip-loss factor and the angle-of-attack drag; "
+                        "'paper': the paper's model (constant k_eta, drag C_D,phi(V) only)")
+    p.add_argument("--cp-weight", type=float, default=None, metavar="W",
+                   help="weight of the potential CP in the lift fit relative to CT, CB, CS (default: FitOptions', 10)")
     p.add_argument("--table-wind", type=float, default=8.0, metavar="V", help="wind speed of the table (8 m/s)")
     p.add_argument("--no-plot", action="store_true", help="do not write the operating-curve figure")
     p.add_argument("--no-progress", action="store_true", help="no progress display")
@@ -66,7 +71,16 @@ def run(args: argparse.Namespace) -> int:
     do = DatasetOptions(n_points=args.n_points, seed=args.seed, weibull_k=args.weibull_k, weibull_c=args.weibull_c,
                         pitch_std=math.radians(args.pitch_std_deg), tsr_std=args.tsr_std,
                         polar_interpolation=args.polar_interpolation)
-    fo = FitOptions() if args.cd_phi_terms is None else FitOptions(cd_phi_terms=args.cd_phi_terms)
+    fit_kw: dict[str, Any] = {}
+    if args.cd_phi_terms is not None:
+        fit_kw["cd_phi_terms"] = args.cd_phi_terms
+    if args.cp_weight is not None:
+        if not (math.isfinite(args.cp_weight) and args.cp_weight > 0):
+            raise InputError("--cp-weight", args.cp_weight, "a weight > 0")
+        fit_kw["coefficient_weights"] = (1.0, float(args.cp_weight), 1.0, 1.0)
+    if args.model == "paper":
+        fit_kw.update(fit_k_eta_tsr=False, drag_aoa=False)
+    fo = FitOptions(**fit_kw)
     bar = _Progress(enabled=not args.no_progress, total=4 if args.no_plot else 5)
     try:
         ident = identify(spec, do, fo, table_wind_speed=args.table_wind, callback=bar.event)
