@@ -155,9 +155,13 @@ class RTISettings:
         Added to the diagonal of the Gauss-Newton Hessian (scaled variables).
     exact_hessian_floor : float
         Smallest eigenvalue kept in each stage block of the exact Lagrangian Hessian (scaled
-        variables). A floor of 1e-2 keeps the economic QPs well conditioned (with 1e-6, 17 of
-        1000 QPs in 200 s of turbulence hit OSQP's iteration limit; with 1e-2 none did) and
-        does not move the SQP's fixed point.
+        variables). The default 1e-1 keeps the economic QPs well conditioned and does not move
+        the SQP's fixed point. Measured with economic NMPC and preview in 200 s of NTM turbulence
+        at 12 m/s: with 1e-2, 17 and 22 of 1000 QPs hit OSQP's iteration limit at seeds 0 and 1
+        (with 1e-6, 17 at seed 0); with 1e-1, none at seeds 0-3, the same energy and blade DEL
+        (909.7 MJ, 4.69 MN*m at seed 0) and a lower p99 solve time (11 ms against 41 ms at seed 0);
+        against the converged NLP (30 samples) the relative cost gap stays at 1e-5 (median 8.1e-6,
+        max 1.2e-5; with 1e-2: 7.6e-6, 1.6e-5) while the median QP time drops from 17 to 3 ms.
     eps_abs, eps_rel : float
         OSQP tolerances.
     max_iter : int
@@ -183,7 +187,7 @@ class RTISettings:
 
     hessian: HessianMode = "auto"
     regularization: float = 1e-6
-    exact_hessian_floor: float = 1e-2
+    exact_hessian_floor: float = 1e-1
     eps_abs: float = 1e-4
     eps_rel: float = 1e-4
     max_iter: int = 1000
