@@ -422,8 +422,13 @@ def test_validity_flag_does_not_stop_a_simulation(plant_factory, nrel5mw_untilte
     a = paper_axial(0.0, 16.0, plant.params, V8)["a"]
     x0 = plant.state_vector(rotor_speed=16.0 * V8 / plant.radius, inflow_mean=a * V8)
     u = plant.input_vector(pitch=0.0, generator_torque=0.0)
-    t, X = simulate_open_loop(plant, x0, u, plant.disturbance_vector(V8), 5.0, 0.05)
+    d = plant.disturbance_vector(V8)
+    assert plant.outputs.as_dict(plant.output(x0, u, d))["validity"] == 1  # starts outside the scope
+    t, X = simulate_open_loop(plant, x0, u, d, 5.0, 0.05)
+    assert t[-1] == pytest.approx(5.0) and X.shape[0] == t.size   # ran to the end
     assert np.all(np.isfinite(X))
+    w = X[:, plant.states.index("rotor_speed")]
+    assert np.ptp(w) > 1e-3  # and the dynamics went on (the rotor speed moved)
 
 
 # ----------------------------------------------------------------------------------------

@@ -127,7 +127,7 @@ def test_qp_matrices_are_nlp_derivatives(model, objective):
     np.testing.assert_allclose(rti.q, gf.ravel(), rtol=1e-9, atol=1e-9)  # cost gradient
     # QP bounds of the equality rows are minus the NLP's residuals
     np.testing.assert_allclose(rti.l[r["dyn"]:r["u"]], -g.ravel()[ocp.nx:n_eq], atol=1e-12)
-    # the Hessian block of a stage is PSD and, for Gauss-Newton, equals dt J_r^T J_r
+    # the QP Hessian (Gauss-Newton plus regularization) is positive definite
     Pm = sp.csc_matrix((rti._Px, *rti._P_shape_data), shape=(lay.nz, lay.nz)).toarray()
     Pm = Pm + Pm.T - np.diag(np.diag(Pm))
     assert np.linalg.eigvalsh(Pm).min() > 0
