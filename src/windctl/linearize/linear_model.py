@@ -40,7 +40,6 @@ and :func:`load` with the names of ``INTERFACES.md``.
 from __future__ import annotations
 
 import math
-import weakref
 from types import MappingProxyType
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -641,24 +640,16 @@ def load(path: str | Path) -> LinearModel | PeriodicLinearModel:
 # ----------------------------------------------------------------------------------------
 # Jacobians
 # ----------------------------------------------------------------------------------------
-_CACHE: "weakref.WeakKeyDictionary[Any, dict]" = weakref.WeakKeyDictionary()
-
-
-def _cache(plant: Any) -> dict:
-    try:
-        return _CACHE.setdefault(plant, {})
-    except TypeError:
-        return {}
-
-
 def jacobian_function(plant: "Plant", averaged: bool, n_azimuth: int = 8) -> ca.Function:
     """CasADi Function ``(x, u, d, p) -> (J_f, J_h, f, h)``, Jacobians with respect to ``[x; u; d]``.
 
     ``averaged``: of the azimuth averages over ``n_azimuth`` azimuths, else of ``f`` and ``h``.
     Cached per plant.
     """
+    from ..model.plant import plant_cache
+
     key = ("jac", bool(averaged), int(n_azimuth) if averaged else 0)
-    cache = _cache(plant)
+    cache = plant_cache(plant)
     if key in cache:
         return cache[key]
     if averaged:

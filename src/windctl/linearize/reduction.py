@@ -184,8 +184,6 @@ def residualize(model: LinearModel, states: Sequence[str] | None = None, *,
     elim = list(states) if states is not None else [n for n in model.state_names if n.startswith("inflow_")]
     if not elim:
         raise InputError("states", states, "at least one state to eliminate (the model has no inflow states)")
-    for n in elim:
-        model.state_index(n)
     idx = [model.state_index(n) for n in elim]
     A22 = model.A[np.ix_(idx, idx)]
     if np.linalg.cond(A22) > 1e12:

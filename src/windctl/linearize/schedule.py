@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 import re
 import sys
-import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Iterator, Literal, Sequence
 
@@ -31,6 +30,7 @@ import casadi as ca
 import numpy as np
 
 from ..model.newton import damped_newton
+from ..model.plant import plant_cache
 from ..errors import InputError, SolverError, WindctlError, check_finite
 
 if TYPE_CHECKING:
@@ -169,16 +169,6 @@ def parse_wind_range(text: str, field: str = "--wind") -> tuple[float, ...]:
 # ----------------------------------------------------------------------------------------
 # the trim problem (cached per plant)
 # ----------------------------------------------------------------------------------------
-_CACHE: "weakref.WeakKeyDictionary[Any, dict]" = weakref.WeakKeyDictionary()
-
-
-def _cache(plant: Any) -> dict:
-    try:
-        return _CACHE.setdefault(plant, {})
-    except TypeError:  # not weak-referenceable: no caching
-        return {}
-
-
 @dataclass
 class _Problem:
     free: str
@@ -192,7 +182,7 @@ class _Problem:
 
 
 def _problem(plant: "Plant", free: Free, n_samples: int) -> _Problem:
-    cache = _cache(plant)
+    cache = plant_cache(plant)
     key = ("schedule-trim", free, n_samples)
     if key in cache:
         return cache[key]
@@ -283,50 +273,29 @@ class _Context:
 
 def _closed_form_guess(ctx: _Context, prob: _Problem, V: float, omega: float, pitch: float | None,
                        torque: float | None) -> np.ndarray:
+    from ..model.trim import _closed_form_point, _pitch_guess
+
     plant = ctx.plant
     spec = plant.spec
     rho = float(ctx.p[0])
     lam = omega * plant.radius / V
     if pitch is None:
-        pitch = _pitch_guess(ctx, V, lam, torque if torque is not None else ctx.rated_torque)
-    ax = plant.axial_equilibrium(pitch, lam, ctx.prm, V)
-    a = float(ax["a"]) if np.isfinite(ax["a"]) else 0.3
-    cp = float(ax["cp"]) if np.isfinite(ax["cp"]) else 0.3
-    ct = float(ax["ct"]) if np.isfinite(ax["ct"]) else 0.7
+        pitch = _pitch_guess(plant, ctx.prm, lam, V, rho, torque if torque is not None else ctx.rated_torque,
+                             n_grid=300)
+    a, thrust, tq = _closed_form_point(plant, ctx.prm, pitch, lam, V, rho, omega, torque)
     n_gb = float(spec.drivetrain.gearbox_ratio)
-    tq = torque if torque is not None else max(cp, 0.0) * 0.5 * rho * plant.area * V**3 / max(omega, 1e-3) / n_gb
     z = []
     for n in prob.unknown_names[:-1]:
         if n == "inflow_mean":
             z.append(a * V)
         elif n == "tower_fa_displacement":
-            z.append(ct * 0.5 * rho * plant.area * V**2 / float(spec.tower.stiffness_fa))
+            z.append(thrust / float(spec.tower.stiffness_fa))
         elif n == "shaft_twist":
             z.append(n_gb * tq / float(spec.drivetrain.torsional_stiffness))
         else:
             z.append(0.0)
     z.append(tq if prob.free == "generator_torque" else pitch)
     return np.array(z)
-
-
-def _pitch_guess(ctx: _Context, V: float, lam: float, torque: float) -> float:
-    """Feather-side pitch where the closed-form power matches the demanded torque at ``lam``."""
-    plant = ctx.plant
-    spec = plant.spec
-    n_gb = float(spec.drivetrain.gearbox_ratio)
-    om = lam * V / plant.radius
-    p_req = torque * n_gb * om
-    grid = np.linspace(spec.limits.fine_pitch, spec.pitch_actuator.max_angle, 300)
-    cp = plant.axial_equilibrium(grid, lam, ctx.prm, V)["cp"]
-    pw = cp * 0.5 * float(ctx.p[0]) * plant.area * V**3
-    ok = np.isfinite(pw)
-    if not ok.any():
-        return float(spec.limits.fine_pitch)
-    i0 = int(np.nanargmax(np.where(ok, pw, -np.inf)))
-    for i in range(i0, len(grid)):
-        if ok[i] and pw[i] <= p_req:
-            return float(grid[i])
-    return float(grid[-1])
 
 
 def _solve_point(ctx: _Context, free: Free, V: float, omega: float, pitch: float, torque: float,
@@ -531,17 +500,11 @@ def trim_schedule(plant: "Plant", winds: Sequence[float] | np.ndarray, *, params
         raise InputError("tol", tol, "a tolerance > 0")
     prm = params or plant.params
     p = plant.parameter_vector(prm, air_density=air_density)
-    check_finite("wind_direction", wind_direction)
-    check_finite("shear_exponent", shear_exponent)
-    plant.disturbance_vector(10.0, wind_direction=wind_direction, shear_exponent=shear_exponent)  # validates
+    plant.disturbance_vector(10.0, wind_direction=wind_direction, shear_exponent=shear_exponent)  # validates both
     lim = plant.spec.limits
-    tsr_key = ("schedule-tsr", id(prm), prm)
-    cache = _cache(plant)
-    if tsr_key not in cache:
-        cache[tsr_key] = optimal_tsr(plant, prm)[0]
     ctx = _Context(plant=plant, d_of=lambda V: plant.disturbance_vector(V, wind_direction=wind_direction,
                                                                         shear_exponent=shear_exponent),
-                   p=p, prm=prm, tsr=cache[tsr_key], n_samples=azimuth_samples, tol=tol, max_iter=max_iter,
+                   p=p, prm=prm, tsr=optimal_tsr(plant, prm)[0], n_samples=azimuth_samples, tol=tol, max_iter=max_iter,
                    rated_torque=lim.rated_power / (float(plant.spec.drivetrain.generator_efficiency)
                                                    * float(plant.spec.drivetrain.gearbox_ratio)
                                                    * lim.rated_rotor_speed))

@@ -13,6 +13,7 @@ from typing import Any
 import casadi as ca
 
 from ..errors import InputError
+from .plant import plant_cache
 
 __all__ = ["rk4_step", "rollout", "simulate_open_loop"]
 
@@ -31,14 +32,18 @@ def rk4_step(plant: Any, dt: float, substeps: int = 1, *, frozen: tuple[str, ...
     frozen : tuple of str
         States held at their initial value (their derivative is set to zero), e.g.
         ``("rotor_speed",)`` for the fixed-speed experiments of the paper's Fig. 8.
+    name : str
+        Name of the CasADi Function.
+
+    The Function is cached on the plant per ``(dt, substeps, frozen, name)``.
     """
     if not (dt > 0):
         raise InputError("dt", dt, "a step > 0 s")
     if not (isinstance(substeps, int) and substeps >= 1):
         raise InputError("substeps", substeps, "an integer >= 1")
     held = [plant.states.index(n) for n in frozen]
-    key = ("rk4", float(dt), substeps, tuple(held))
-    cache = plant.__dict__.setdefault("_cache", {})
+    key = ("rk4", float(dt), substeps, tuple(held), name)
+    cache = plant_cache(plant)
     if key in cache:
         return cache[key]
     x = ca.MX.sym("x", len(plant.states))

@@ -41,7 +41,7 @@ from typing import Any, Sequence
 import casadi as ca
 import numpy as np
 
-from .kinematics import blade_axis, blade_azimuths, blade_rotation, skew
+from .kinematics import _zeros, blade_axis, blade_azimuths, blade_rotation, skew
 
 __all__ = [
     "LiftMoments",
@@ -172,7 +172,7 @@ def lift_matrix(nu: Sym, phi: Sym, pitches: Sequence[Sym], moments: LiftMoments,
     """
     A = np.pi * radius**2
     n = len(pitches)
-    M = ca.SX.zeros(6, 6) if isinstance(nu, ca.SX) else ca.MX.zeros(6, 6) if isinstance(nu, ca.MX) else ca.DM.zeros(6, 6)
+    M = _zeros(nu, 6, 6)
     for i, ang in enumerate(blade_azimuths(phi, n)):
         p0, p1, q0, q1 = _poly_parts(nu, ang)
         C, T = moments.C, moments.T(pitches[i])

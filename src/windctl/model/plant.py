@@ -53,14 +53,14 @@ import numpy as np
 
 from ..errors import InputError, check_finite
 from ..signals import SignalSet
-from .kinematics import blade_azimuths, blade_rotation, rotor_rotation
-from .lift import LiftMoments, rotor_lift
+from .kinematics import blade_azimuths, blade_rotation, rotor_rotation, skew
+from .lift import LiftMoments, _poly_parts, cyclic_pitch, rotor_lift
 from .params import CD_PHI_REFERENCE_SPEED, K_ETA_TSR_REFERENCE, K_ETA_TSR_SPAN, PSI_MAX, RotorParams, default_params
 from .rigid_body import BladeInertia, coriolis_matrix, gravity_force, mass_matrix
 from .wake import wake_flow, inflow_rates
 
 __all__ = ["Configuration", "PitchInput", "DrivetrainModel", "InflowModel", "PlantOptions", "Plant", "build_plant",
-           "OperatingPoint"]
+           "OperatingPoint", "plant_cache"]
 
 Configuration = Literal["fixed", "tower", "prescribed"]
 PitchInput = Literal["per_blade", "collective_cyclic", "collective"]
@@ -195,6 +195,17 @@ class OperatingPoint:
 
     def output(self, plant: "Plant") -> dict[str, float]:
         return plant.outputs.as_dict(self.y)
+
+
+def plant_cache(plant: Any) -> dict:
+    """The cache of what is derived from ``plant`` (CasADi Functions, trim problems, ...).
+
+    One dict per plant, ``plant.__dict__["_cache"]``, keyed by tuples that start with the
+    kind of entry; it lives as long as the plant. Objects without a ``__dict__`` get a fresh
+    (uncached) dict.
+    """
+    d = getattr(plant, "__dict__", None)
+    return d.setdefault("_cache", {}) if d is not None else {}
 
 
 def _sym_zero(n: int = 1) -> ca.SX:
@@ -366,7 +377,7 @@ class Plant:
         if o.pitch_input == "per_blade":
             pitches = pitch_coord
         elif o.pitch_input == "collective_cyclic":
-            pitches = [pitch_coord[0] + pitch_coord[1] * ca.cos(a) + pitch_coord[2] * ca.sin(a) for a in angles]
+            pitches = cyclic_pitch(pitch_coord, phi, N)
         else:
             pitches = [pitch_coord[0]] * N
 
@@ -427,14 +438,14 @@ class Plant:
         Omega_air = -nu[3]  # rotation of the blades relative to the air
         V_reg = ca.sqrt(V * V + 1e-6)
         lam_reg = ca.sqrt(Omega_air**2 + 1e-8) * R / V_reg  # tip-speed ratio, smooth at rest and in calm air
+        pitch_mean = sum(pitches[1:], pitches[0]) / N
         if o.drag:
             vref = V / CD_PHI_REFERENCE_SPEED
             cdphi = P["cd_phi_0"] + P["cd_phi_1"] * vref + P["cd_phi_2"] * vref**2 + P["cd_phi_3"] * vref**3
             # profile drag rising with the representative angle of attack (zero coefficients: the paper)
             a_blade = eta[0] / V_reg
-            pitch_mean0 = sum(pitches[1:], pitches[0]) / N
             twist_rep = P["t_2"] * P["sigma_2"] / (P["sigma_2"] ** 2 + 1e-12)  # t_2 / sigma_2, finite at sigma_2 = 0
-            psi_raw = (1 - a_blade) / (0.75 * lam_reg) - (twist_rep + pitch_mean0)
+            psi_raw = (1 - a_blade) / (0.75 * lam_reg) - (twist_rep + pitch_mean)
             psi = PSI_MAX * ca.tanh(psi_raw / PSI_MAX)
             cdphi = cdphi + P["cd_phi_aoa_1"] * psi + P["cd_phi_aoa_2"] * psi**2
             d_x = 0.5 * rho * A * P["cd_x"] * nu1 * ca.sqrt(nu1 * nu1 + 1e-4)
@@ -461,8 +472,8 @@ class Plant:
         M = mass_matrix(phi, N, self.blade) + ca.diag(ca.DM([m_hub, m_hub, m_hub, I_hub, I_hub / 2, I_hub / 2]))
         C = coriolis_matrix(phi, xi, frame_rate, N, self.blade)
         I_h = ca.diag(ca.DM([I_hub, I_hub / 2, I_hub / 2]))
-        C_hub = ca.vertcat(ca.horzcat(m_hub * _skew(frame_rate), ca.DM.zeros(3, 3)),
-                           ca.horzcat(ca.DM.zeros(3, 3), ca.mtimes(_skew(frame_rate), I_h)))
+        C_hub = ca.vertcat(ca.horzcat(m_hub * skew(frame_rate), ca.DM.zeros(3, 3)),
+                           ca.horzcat(ca.DM.zeros(3, 3), ca.mtimes(skew(frame_rate), I_h)))
         C = C + C_hub
         tau = tau_lift + tau_drag + tau_grav
         Ms = ca.mtimes([W.T, M, W])
@@ -575,7 +586,6 @@ class Plant:
             disp_fa, disp_ss = 0.0, 0.0
         else:
             acc_fa = acc_ss = disp_fa = disp_ss = 0.0
-        pitch_mean = sum(pitches[1:], pitches[0]) / N
         pc = sum((pitches[i] * ca.cos(angles[i]) for i in range(N)), 0) * (2.0 / N)
         ps = sum((pitches[i] * ca.sin(angles[i]) for i in range(N)), 0) * (2.0 / N)
         ymap = {
@@ -620,12 +630,10 @@ class Plant:
         ok = 1
         max_aoa = -10.0
         for i, ang in enumerate(angles):
-            Rb = blade_rotation(ang)
-            a = ca.mtimes(Rb.T, nu[0:3])
-            b = ca.mtimes(Rb.T, nu[3:6])
+            p0, p1, q0, q1 = _poly_parts(nu, ang)  # the section flow of the lift model, w = (p0 + p1 r, q0 + q1 r)
             for j, r in enumerate(rs):
-                wx = a[0] + r * b[1]
-                wy = a[1] - r * b[0]
+                wx = p0 + p1 * r
+                wy = q0 + q1 * r
                 aoa = ca.atan2(-wx, wy) - (beta[j] + pitches[i])
                 max_aoa = ca.fmax(max_aoa, aoa)
                 lo, hi = lims[j]
@@ -784,12 +792,6 @@ class Plant:
         o = self.options
         return (f"Plant({self.spec.name!r}, N={self.n_blades}, config={o.config!r}, pitch_input={o.pitch_input!r}, "
                 f"drivetrain={o.drivetrain!r}, inflow={o.inflow!r}, {len(self.states)} states)")
-
-
-def _skew(a: Any) -> Any:
-    from .kinematics import skew
-
-    return skew(a)
 
 
 def build_plant(turbine: Any = "nrel5mw", params: RotorParams | str | None = None,

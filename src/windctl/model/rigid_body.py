@@ -26,7 +26,7 @@ from typing import Any
 
 import casadi as ca
 
-from .kinematics import blade_axis, blade_azimuths, skew
+from .kinematics import _zeros, blade_axis, blade_azimuths, skew
 
 __all__ = ["BladeInertia", "mass_matrix", "coriolis_matrix", "gravity_force", "paper_mass_matrix"]
 
@@ -50,10 +50,6 @@ class BladeInertia:
     m: float
     cg: float
     rg: float
-
-
-def _zeros(like: Sym, n: int, k: int) -> Sym:
-    return ca.SX.zeros(n, k) if isinstance(like, ca.SX) else ca.MX.zeros(n, k) if isinstance(like, ca.MX) else ca.DM.zeros(n, k)
 
 
 def mass_matrix(phi: Sym, n_blades: int, blade: BladeInertia) -> Sym:

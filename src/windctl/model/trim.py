@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import InputError, SolverError, check_finite
 from .newton import damped_newton
+from .plant import plant_cache
 
 if TYPE_CHECKING:
     from .params import RotorParams
@@ -35,7 +36,7 @@ Unknown = Literal["generator_torque", "pitch", "rotor_speed"]
 def averaged_functions(plant: "Plant", n_samples: int = 8) -> tuple[ca.Function, ca.Function]:
     """CasADi Functions ``(x, u, d, p) -> mean f`` and ``-> mean h`` over ``n_samples`` azimuths."""
     key = ("avg", n_samples)
-    cache = plant.__dict__.setdefault("_cache", {})
+    cache = plant_cache(plant)
     if key in cache:
         return cache[key]
     X = ca.MX.sym("x", len(plant.states))
@@ -64,7 +65,7 @@ class _Problem:
 
 
 def _problem(plant: "Plant", unknown: Unknown, n_samples: int) -> _Problem:
-    cache = plant.__dict__.setdefault("_cache", {})
+    cache = plant_cache(plant)
     key = ("trim", unknown, n_samples)
     if key in cache:
         return cache[key]
@@ -111,16 +112,8 @@ def _problem(plant: "Plant", unknown: Unknown, n_samples: int) -> _Problem:
     X = ca.vertcat(*x)
     fx = F(X, U, D, P)
     # scale equations to comparable magnitudes
-    scale = []
-    for n in eq_names:
-        if n == "rotor_speed":
-            scale.append(100.0)
-        elif n.startswith("inflow_mean"):
-            scale.append(1.0)
-        elif n.startswith("inflow_"):
-            scale.append(plant.radius)
-        else:
-            scale.append(1.0)
+    scale = [100.0 if n == "rotor_speed" else plant.radius if n in ("inflow_cos", "inflow_sin") else 1.0
+             for n in eq_names]
     r = ca.vertcat(*[fx[i] * s for i, s in zip(equations, scale)])
     res = ca.Function("trim_res", [z, xf, uf, D, P], [r])
     jac = ca.Function("trim_jac", [z, xf, uf, D, P], [ca.jacobian(r, z)])
@@ -134,18 +127,29 @@ def optimal_tsr(plant: "Plant", params: "RotorParams | None" = None, pitch: floa
                 wind_speed: float = 8.0) -> tuple[float, float]:
     """The model's CP-optimal tip-speed ratio at ``pitch`` (default fine pitch), from eq. (7).
 
-    Returns ``(tsr, cp)``.
+    Returns ``(tsr, cp)``. Cached per plant, parameter set (default: the plant's), pitch and
+    wind speed, so :meth:`Plant.trim` and :func:`~windctl.linearize.schedule.trim_schedule`
+    search it once.
     """
     from scipy.optimize import minimize_scalar
 
     pitch = plant.spec.limits.fine_pitch if pitch is None else pitch
+    key = ("optimal_tsr", params or plant.params, float(pitch), float(wind_speed))
+    cache = plant_cache(plant)
+    try:
+        if key in cache:
+            return cache[key]
+    except TypeError:  # unhashable parameter object: no caching
+        cache, key = {}, None
 
     def neg_cp(lam: float) -> float:
         v = plant.axial_equilibrium(pitch, lam, params, wind_speed)["cp"]
         return -float(v) if np.isfinite(v) else 1.0
 
     res = minimize_scalar(neg_cp, bounds=(2.0, 16.0), method="bounded", options={"xatol": 1e-6})
-    return float(res.x), -float(res.fun)
+    out = (float(res.x), -float(res.fun))
+    cache[key] = out
+    return out
 
 
 def trim_plant(plant: "Plant", wind: float, *, rotor_speed: float | None = None, pitch: float | None = None,
@@ -159,7 +163,7 @@ def trim_plant(plant: "Plant", wind: float, *, rotor_speed: float | None = None,
     V = check_finite("wind", wind)
     if not (0.5 <= V <= 60.0):
         raise InputError("wind", wind, "a wind speed in [0.5, 60] m/s for trimming")
-    n_s = azimuth_samples or (8 if plant.n_blades >= 1 else 8)
+    n_s = azimuth_samples or 8
     p = plant.parameter_vector(params, air_density=air_density)
     d = plant.disturbance_vector(V, wind_direction=wind_direction, shear_exponent=shear_exponent)
     given = {k: v for k, v in (("rotor_speed", rotor_speed), ("pitch", pitch), ("generator_torque", generator_torque))
@@ -177,10 +181,7 @@ def trim_plant(plant: "Plant", wind: float, *, rotor_speed: float | None = None,
     if len(given) == 3:
         raise InputError("trim", "rotor_speed, pitch and generator_torque all given", "at most two of them")
     if len(given) == 0:
-        cache = plant.__dict__.setdefault("_tsr_opt", {})
-        if prm not in cache:
-            cache[prm] = optimal_tsr(plant, prm)
-        tsr_opt = cache[prm][0]
+        tsr_opt, _ = optimal_tsr(plant, prm)
         omega = float(np.clip(tsr_opt * V / plant.radius, lim.min_rotor_speed, lim.rated_rotor_speed))
         op = _solve(plant, "generator_torque", V, d, p, prm, omega, lim.fine_pitch, None, n_s, tol)
         p_el = float(plant.outputs.as_dict(op.y)["electrical_power"])
@@ -217,30 +218,22 @@ def _solve(plant: "Plant", unknown: Unknown, V: float, d: np.ndarray, p: np.ndar
 
     spec = plant.spec
     lim = spec.limits
-    n_gb = float(spec.drivetrain.gearbox_ratio)
     st = plant.states
     prob = _problem(plant, unknown, n_s)
     xf = np.zeros(len(st))
     uf = np.zeros(len(plant.inputs))
     rho = float(p[0])
-    A = plant.area
-    R = plant.radius
     # initial guess from the closed form
     om = omega if omega is not None else lim.rated_rotor_speed
     xf[st.index("rotor_speed")] = om
-    lam = om * R / V
+    lam = om * plant.radius / V
     pit_guess = pitch if pitch is not None else _pitch_guess(plant, prm, lam, V, rho, torque)
-    ax = plant.axial_equilibrium(pit_guess, lam, prm, V)
-    a = float(ax["a"]) if np.isfinite(ax["a"]) else 0.3
-    cp = float(ax["cp"]) if np.isfinite(ax["cp"]) else 0.3
-    tq_guess = torque if torque is not None else max(cp, 0.0) * 0.5 * rho * A * V**3 / max(om, 1e-3) / n_gb
-    ct = float(ax["ct"]) if np.isfinite(ax["ct"]) else 0.7
+    a, thrust, tq_guess = _closed_form_point(plant, prm, pit_guess, lam, V, rho, om, torque)
     for n in plant.inputs.names:
         if n.startswith("pitch_command") and not n.startswith("pitch_command_cyclic"):
             uf[plant.inputs.index(n)] = pit_guess
     uf[plant.inputs.index("generator_torque_command")] = tq_guess
     z0 = []
-    thrust = ct * 0.5 * rho * A * V**2
     for i in prob.unknown_states:
         n = st.names[i]
         if n == "inflow_mean":
@@ -277,8 +270,29 @@ def _solve(plant: "Plant", unknown: Unknown, V: float, d: np.ndarray, p: np.ndar
     return OperatingPoint(x=x, u=u, d=d, p=p, y=y, wind_speed=V, region="given", residual=res)
 
 
-def _pitch_guess(plant: "Plant", prm: Any, lam: float, V: float, rho: float, torque: float | None) -> float:
-    """Pitch on the feather side where the closed-form power matches the demanded torque."""
+def _closed_form_point(plant: "Plant", prm: Any, pitch: float, lam: float, V: float, rho: float, omega: float,
+                       torque: float | None) -> tuple[float, float, float]:
+    """``(a, thrust, torque)`` of the closed-form axial equilibrium (eq. 7): the Newton start.
+
+    The induction ``a`` (0.3 where eq. 7 has no root), the thrust [N] and the generator torque
+    [N*m]: ``torque`` if given, else the one that takes the closed-form power at ``omega``.
+    """
+    ax = plant.axial_equilibrium(pitch, lam, prm, V)
+    a = float(ax["a"]) if np.isfinite(ax["a"]) else 0.3
+    cp = float(ax["cp"]) if np.isfinite(ax["cp"]) else 0.3
+    ct = float(ax["ct"]) if np.isfinite(ax["ct"]) else 0.7
+    n_gb = float(plant.spec.drivetrain.gearbox_ratio)
+    tq = torque if torque is not None else max(cp, 0.0) * 0.5 * rho * plant.area * V**3 / max(omega, 1e-3) / n_gb
+    return a, ct * 0.5 * rho * plant.area * V**2, tq
+
+
+def _pitch_guess(plant: "Plant", prm: Any, lam: float, V: float, rho: float, torque: float | None,
+                 n_grid: int = 400) -> float:
+    """Pitch on the feather side where the closed-form power matches the demanded torque.
+
+    Searched on ``n_grid`` pitches from fine pitch to the actuator's maximum; fine pitch
+    without a torque.
+    """
     spec = plant.spec
     lim = spec.limits
     if torque is None:
@@ -286,7 +300,7 @@ def _pitch_guess(plant: "Plant", prm: Any, lam: float, V: float, rho: float, tor
     n_gb = float(spec.drivetrain.gearbox_ratio)
     om = lam * V / plant.radius
     p_req = torque * n_gb * om
-    grid = np.linspace(lim.fine_pitch, spec.pitch_actuator.max_angle, 400)
+    grid = np.linspace(lim.fine_pitch, spec.pitch_actuator.max_angle, n_grid)
     cp = plant.axial_equilibrium(grid, lam, prm, V)["cp"]
     pw = cp * 0.5 * rho * plant.area * V**3
     ok = np.isfinite(pw)
