@@ -33,16 +33,17 @@ CCBLADE_SECONDS = 23.8
 WIND_SPEED = 11.4
 
 
-def _time(fn: Any, repeat: int) -> dict[str, float]:
+def _time(fn: Any, repeat: int) -> tuple[dict[str, float], Any]:
+    """Timings of ``fn()`` (a warm-up run, then ``repeat`` timed ones) and its last result."""
     t0 = time.perf_counter()
-    fn()
+    out = fn()
     cold = time.perf_counter() - t0
     runs = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        fn()
+        out = fn()
         runs.append(time.perf_counter() - t0)
-    return {"first_s": cold, "best_s": min(runs), "median_s": float(np.median(runs))}
+    return {"first_s": cold, "best_s": min(runs), "median_s": float(np.median(runs))}, out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,8 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     results: dict[str, Any] = {}
     for name, (opts, split) in cases.items():
-        timing = _time(lambda o=opts, s=split: cp_surface(spec, pitch, tsr, WIND_SPEED, o, split=s), args.repeat)
-        res = cp_surface(spec, pitch, tsr, WIND_SPEED, opts, split=split)
+        timing, res = _time(lambda o=opts, s=split: cp_surface(spec, pitch, tsr, WIND_SPEED, o, split=s), args.repeat)
         op = ref.cp > 0.2
         dcp = np.abs(res.cp - ref.cp)
         dct = np.abs(res.ct - ref.ct)

@@ -58,12 +58,12 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "a directory (it is a file)")
-    progress = False if args.no_progress else True
     t0 = time.perf_counter()
     plant = build_plant(args.turbine, params=args.params, config=args.config, pitch_input=args.pitch_input)
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
-    lin = linearize_schedule(plant, winds, azimuth=args.azimuth, n_azimuth=args.n_azimuth, progress=progress)
+    lin = linearize_schedule(plant, winds, azimuth=args.azimuth, n_azimuth=args.n_azimuth,
+                             progress=not args.no_progress)
     t_lin = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     points = []

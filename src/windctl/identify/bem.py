@@ -649,17 +649,11 @@ class _Residual:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             abs_s = np.abs(s)
             F: Any = 1.0
-            # Prandtl: F = (2/pi) acos(exp(-f / |sin phi|)); exp(-40) already gives F = 1
+            # Prandtl: F = (2/pi) acos(exp(-f / |sin phi|)) per loss (tip, hub), multiplied
             if self.tip:
-                F = np.divide(e.ntipf, abs_s)
-                np.maximum(F, -40.0, out=F)
-                np.exp(F, out=F)
-                np.arccos(F, out=F)
+                F = _prandtl_acos(e.ntipf, abs_s)
             if self.hub:
-                Fh = np.divide(e.nhubf, abs_s)
-                np.maximum(Fh, -40.0, out=Fh)
-                np.exp(Fh, out=Fh)
-                np.arccos(Fh, out=Fh)
+                Fh = _prandtl_acos(e.nhubf, abs_s)
                 F = Fh if not self.tip else (F * Fh)
             if self.tip and self.hub:
                 F *= (2.0 / np.pi) ** 2
@@ -698,6 +692,19 @@ class _Residual:
                 ap = np.zeros_like(a)
             Fo = np.broadcast_to(F, s.shape)
         return f, al, cl, (cd if cd is not None else np.zeros_like(cl)), cn, ct, a, ap, Fo
+
+
+def _prandtl_acos(neg_f: np.ndarray, abs_sin_phi: np.ndarray) -> np.ndarray:
+    """``acos(exp(-f / |sin phi|))``: Prandtl's loss factor without its ``2/pi`` (in place, one temporary).
+
+    ``neg_f`` is ``-f`` (``_Elements.ntipf`` / ``nhubf``); ``exp(-40)`` already gives ``F = 1``, so the
+    exponent is floored there.
+    """
+    F = np.divide(neg_f, abs_sin_phi)
+    np.maximum(F, -40.0, out=F)
+    np.exp(F, out=F)
+    np.arccos(F, out=F)
+    return F
 
 
 def _buhl_inv_one_minus_a(k: np.ndarray, F: Any) -> np.ndarray:

@@ -54,6 +54,7 @@ from ..model.steady import SCOPE_RADII
 from ..errors import InputError, SolverError
 from ..turbine.spec import TurbineSpec
 from .bem import BEMOptions, BEMResult, solve_bem
+from .bem import _isfinite as _finite  # one finiteness test for every option class
 
 __all__ = [
     "COEFFICIENTS",
@@ -159,13 +160,6 @@ class DatasetOptions:
         d = dataclasses.asdict(self)
         d["wind_range"] = list(self.wind_range) if self.wind_range is not None else None
         return d
-
-
-def _finite(v: Any) -> bool:
-    try:
-        return math.isfinite(float(v))
-    except (TypeError, ValueError):
-        return False
 
 
 def bem_fitting_options(polar_interpolation: PolarInterpolation = "smoothing-spline") -> BEMOptions:

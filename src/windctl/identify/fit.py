@@ -638,71 +638,53 @@ def model_optimum(params: RotorParams, wind_speed: float = 8.0, *,
     grid = np.where(np.isfinite(grid), grid, -np.inf)
     if not np.isfinite(grid).any():
         raise SolverError("model optimum: eq. (7) has no real root anywhere in the search box")
-    i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)
+    fixed = pitch is not None
 
-    def valid(p: float, lam: float) -> bool:
-        return bool(np.isfinite(axial_coefficients(params, p, lam, V)["a"]))
+    def full(xv: np.ndarray) -> np.ndarray:
+        return np.array([float(pitch), xv[0]]) if fixed else xv
 
+    def obj(xv: np.ndarray) -> tuple[float, np.ndarray]:
+        f, gr = fg(full(xv))
+        gr = -np.asarray(gr).ravel()
+        return -float(f), (gr[1:] if fixed else gr)
+
+    bounds = [tuple(tsr_bounds)] if fixed else [tuple(pitch_bounds), tuple(tsr_bounds)]
+    names = ("tsr",) if fixed else ("pitch", "tsr")
     if spec is not None:
         from ..model.steady import steady_scope_margins
 
         g_sym = steady_scope_margins(spec, params, z[0], z[1], V)
         gfun = ca.Function("margins", [z], [g_sym, ca.jacobian(g_sym, z)])
+        # the margins on the whole grid in one mapped call (rows: tsr, columns: pitch)
         PG, TG = np.meshgrid(pg, tg)
-        feas = np.array([[float(np.min(np.asarray(gfun(np.array([p_, t_]))[0]))) >= 0 for p_ in pg] for t_ in tg])
-        grid = np.where(feas, grid, -np.inf)
+        g_map = ca.Function("margins_value", [z], [g_sym]).map(PG.size)
+        g_grid = np.asarray(g_map(np.vstack([PG.ravel(), TG.ravel()])))
+        grid = np.where((g_grid.min(axis=0) >= 0).reshape(PG.shape), grid, -np.inf)
         if not np.isfinite(grid).any():
             raise SolverError("model optimum: no point of the search box is within the model's scope")
-        i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)
-        fixed = pitch is not None
-
-        def full(xv: np.ndarray) -> np.ndarray:
-            return np.array([float(pitch), xv[0]]) if fixed else xv
-
-        def obj_c(xv: np.ndarray) -> tuple[float, np.ndarray]:
-            f, gr = fg(full(xv))
-            gr = -np.asarray(gr).ravel()
-            return -float(f), (gr[1:] if fixed else gr)
-
+    i, j = np.unravel_index(int(np.argmax(grid)), grid.shape)
+    x0 = np.array([tg[i]]) if fixed else np.array([pg[j], tg[i]])
+    if spec is not None:
         cons = [{"type": "ineq",
                  "fun": lambda xv: np.asarray(gfun(full(xv))[0]).ravel(),
                  "jac": lambda xv: (np.asarray(gfun(full(xv))[1])[:, 1:] if fixed else np.asarray(gfun(full(xv))[1]))}]
-        bounds = [tuple(tsr_bounds)] if fixed else [tuple(pitch_bounds), tuple(tsr_bounds)]
-        x0 = np.array([tg[i]]) if fixed else np.array([pg[j], tg[i]])
-        res = minimize(obj_c, x0, jac=True, method="SLSQP", bounds=bounds, constraints=cons,
+        res = minimize(obj, x0, jac=True, method="SLSQP", bounds=bounds, constraints=cons,
                        options={"ftol": 1e-14, "maxiter": 500})
         x = full(np.asarray(res.x))
         margins = np.asarray(gfun(x)[0]).ravel()
-        active = _active(x[1:] if fixed else x, bounds, ("tsr",) if fixed else ("pitch", "tsr"))
+        active = _active(x[1:] if fixed else x, bounds, names)
         if np.min(margins) < 1e-6:
             active = active + ("scope",)
         if not res.success and np.min(margins) < -1e-6:
             raise SolverError(f"model optimum within the scope failed: {res.message}")
-        cp = float(axial_coefficients(params, x[0], x[1], V)["cp"])
-        return Optimum(cp_star=cp, pitch_star=float(x[0]), tsr_star=float(x[1]), wind_speed=V, on_bound=active)
-
-    if pitch is None:
-        def obj(x: np.ndarray) -> tuple[float, np.ndarray]:
-            f, gr = fg(x)
-            return -float(f), -np.asarray(gr).ravel()
-
-        bounds = [tuple(pitch_bounds), tuple(tsr_bounds)]
-        res = minimize(obj, np.array([pg[j], tg[i]]), jac=True, method="L-BFGS-B", bounds=bounds,
-                       options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
-        x = np.asarray(res.x)
-        active = _active(x, bounds, ("pitch", "tsr"))
     else:
-        def obj1(x: np.ndarray) -> tuple[float, np.ndarray]:
-            f, gr = fg(np.array([pitch, x[0]]))
-            return -float(f), -np.asarray(gr).ravel()[1:]
-
-        bounds = [tuple(tsr_bounds)]
-        res = minimize(obj1, np.array([tg[i]]), jac=True, method="L-BFGS-B", bounds=bounds,
+        res = minimize(obj, x0, jac=True, method="L-BFGS-B", bounds=bounds,
                        options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 500})
-        x = np.array([float(pitch), float(res.x[0])])
-        active = _active(x[1:], bounds, ("tsr",))
-    if not valid(x[0], x[1]):
-        raise SolverError(f"model optimum at pitch {math.degrees(x[0]):.3g} deg, tsr {x[1]:.4g} has no real root of eq. (7)")
+        x = full(np.asarray(res.x, dtype=float))
+        active = _active(x[1:] if fixed else x, bounds, names)
+        if not np.isfinite(axial_coefficients(params, x[0], x[1], V)["a"]):
+            raise SolverError(f"model optimum at pitch {math.degrees(x[0]):.3g} deg, tsr {x[1]:.4g} has no real root "
+                              "of eq. (7)")
     cp = float(axial_coefficients(params, x[0], x[1], V)["cp"])
     return Optimum(cp_star=cp, pitch_star=float(x[0]), tsr_star=float(x[1]), wind_speed=V, on_bound=active)
 

@@ -142,9 +142,7 @@ def _load_json(path: Path) -> TurbineSpec:
         return spec_from_dict(data)
     except TurbineValidationError:
         raise
-    except InputError as exc:
-        raise TurbineFileError(path, f"malformed turbine spec: {exc}") from None
-    except (TypeError, ValueError, OverflowError) as exc:
+    except (InputError, TypeError, ValueError, OverflowError) as exc:
         raise TurbineFileError(path, f"malformed turbine spec: {exc}") from None
 
 

@@ -366,10 +366,14 @@ class OpenFASTDeck:
     notes: tuple[str, ...] = field(default=())
 
 
-def _ref(f: InputFile, key: str) -> Path:
-    name = f.get_str(key)
+def _resolve(f: InputFile, name: str) -> Path:
+    """``name`` resolved against the directory of the file ``f`` that names it (as OpenFAST does)."""
     p = Path(name)
     return p if p.is_absolute() else f.path.parent / p
+
+
+def _ref(f: InputFile, key: str) -> Path:
+    return _resolve(f, f.get_str(key))
 
 
 def _same_for_all_blades(f: InputFile, base: str, n: int) -> str:
@@ -400,11 +404,11 @@ def read_deck(fst_path: str | os.PathLike) -> OpenFASTDeck:
     if n_bl < 1:
         raise TurbineFileError(ed.path, f"NumBl: got {n_bl}, expected an integer >= 1")
     bld_name = _same_for_all_blades(ed, "BldFile", n_bl)
-    ed_blade = read_input_file(ed.path.parent / bld_name if not Path(bld_name).is_absolute() else bld_name)
+    ed_blade = read_input_file(_resolve(ed, bld_name))
     ed_tower = read_input_file(_ref(ed, "TwrFile"))
     ad = read_input_file(_ref(fst, "AeroFile"))
     ad_bld_name = _same_for_all_blades(ad, "ADBlFile", n_bl)
-    ad_blade = read_input_file(ad.path.parent / ad_bld_name if not Path(ad_bld_name).is_absolute() else ad_bld_name)
+    ad_blade = read_input_file(_resolve(ad, ad_bld_name))
 
     n_af = ad.get_int("NumAFfiles")
     if n_af < 1:
@@ -423,8 +427,7 @@ def read_deck(fst_path: str | os.PathLike) -> OpenFASTDeck:
                  (("InCol_Alfa", 1), ("InCol_Cl", 2), ("InCol_Cd", 3), ("InCol_Cm", 4)))
     if ad.float_or("AFTabMod", 1) != 1:
         notes.append("AFTabMod != 1: only the first table of each airfoil file is used")
-    airfoils = tuple(read_airfoil(Path(nm) if Path(nm).is_absolute() else ad.path.parent / nm, cols)  # type: ignore[arg-type]
-                     for nm in names)
+    airfoils = tuple(read_airfoil(_resolve(ad, nm), cols) for nm in names)  # type: ignore[arg-type]
 
     sd = discon = None
     if fst.get_int("CompServo") == 1:

@@ -130,9 +130,9 @@ class Airfoil:
         return float(lo_stall), min(hi, float(hi_stall))
 
     def stall_angles(self) -> tuple[float, float]:
-        """Angles of attack [rad] of the lift maximum and minimum near zero lift.
+        """Angles of attack [rad] of the lift minimum and maximum within +-30 deg: ``(negative, positive stall)``.
 
-        The linear-lift range of the model is taken as this interval (shrunk by the caller).
+        :meth:`linear_range` keeps the negative one and caps its upper end at the positive one.
         """
         if self.is_cylinder:
             return -np.pi, np.pi
@@ -454,6 +454,11 @@ def _summ(a: np.ndarray) -> str:
     return f"array of {a.size} (min {a.min():.4g}, max {a.max():.4g})"
 
 
+def _is_finite_number(v: Any) -> bool:
+    """A real, finite number (``bool`` is not one)."""
+    return not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating)) and bool(np.isfinite(v))
+
+
 def validate_turbine(spec: TurbineSpec) -> TurbineSpec:
     """Check every field of ``spec`` in one pass.
 
@@ -477,12 +482,11 @@ def validate_turbine(spec: TurbineSpec) -> TurbineSpec:
             if f.name == "rate_source":
                 if not isinstance(v, str):
                     p.append((f"{part}.{f.name}", v, "a string"))
-            elif isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or not np.isfinite(v):
+            elif not _is_finite_number(v):
                 p.append((f"{part}.{f.name}", v, "a finite number"))
     for nm in ("air_density", "gravity"):
         v = getattr(spec, nm)
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
+        if not _is_finite_number(v):
             p.append((nm, v, "a finite number"))
     for nm in ("name", "source"):
         if not isinstance(getattr(spec, nm), str):
