@@ -74,10 +74,14 @@ def _problem(plant: "Plant", unknown: Unknown, n_samples: int) -> _Problem:
     names = st.names
     unknown_states = [i for i, n in enumerate(names)
                       if n.startswith("inflow_") or n in ("shaft_twist", "tower_fa_displacement", "tower_ss_displacement")]
+    # the twist rate Omega - omega_gen / n is identically zero once generator_speed = n Omega below,
+    # so the shaft twist is fixed by the generator-speed equation (the torque balance), not its own
     eq_names = [n for n in names if n.startswith("inflow_") or n in (
-        "rotor_speed", "generator_speed", "shaft_twist", "tower_fa_velocity", "tower_ss_velocity")]
+        "rotor_speed", "generator_speed", "tower_fa_velocity", "tower_ss_velocity")]
     equations = [st.index(n) for n in eq_names]
     nz = len(unknown_states) + 1
+    if nz != len(equations):  # pragma: no cover - guarded by the plant's state layout
+        raise SolverError(f"trim problem is not square: {nz} unknowns, equations {eq_names}")
     z = ca.MX.sym("z", nz)
     xf = ca.MX.sym("xf", len(st))
     uf = ca.MX.sym("uf", len(plant.inputs))
