@@ -27,7 +27,7 @@ the same design runs in ROSCO's compiled controller.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -36,8 +36,8 @@ import numpy as np
 
 from windctl.errors import InputError, SolverError
 
-from .base import Command, Measurements, PlantInfo, measurement_vector
-from .law import CompiledLaw
+from .base import Command, Measurements, PlantInfo, check_number_fields, measurement_vector
+from .law import TunedLawController, table
 from .sensitivity import rotor_sensitivities
 
 __all__ = ["BaselineSettings", "BaselineTuning", "BaselineController", "tune_baseline", "write_rosco_discon",
@@ -87,11 +87,7 @@ class BaselineSettings:
     schedule_winds: tuple[float, ...] = tuple(np.round(np.arange(12.0, 25.01, 1.0), 3))
 
     def __post_init__(self) -> None:
-        for f in fields(self):  # numbers first: a string or a list where a number belongs
-            v = getattr(self, f.name)
-            if f.type in ("float", "float | None") and not (v is None and "None" in f.type):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and abs(v) <= 1e6):
-                    raise InputError(f"BaselineSettings.{f.name}", v, "a finite number (magnitude <= 1e6)")
+        check_number_fields(self)  # numbers first: a string or a list where a number belongs
         for nm in ("dt", "omega_n", "zeta", "vs_omega_n", "vs_zeta", "speed_filter"):
             v = getattr(self, nm)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -235,7 +231,7 @@ def _peak_shaving(plant: Any, prm: Any, rho: float, tsr: float, ps_percent: floa
     lam = omega * R / winds
     thrust_fine = plant.axial_equilibrium(lim.fine_pitch, lam, prm, winds)["ct"] * 0.5 * rho * A * winds**2
     # above rated the thrust falls as the pitch rises, so the unconstrained peak is at or near rated
-    peak = float(np.nanmax(np.where(lam * winds * 0 + 1 > 0, thrust_fine, np.nan)[winds <= lim.rated_wind_speed * 1.2]))
+    peak = float(np.nanmax(thrust_fine[winds <= lim.rated_wind_speed * 1.2]))
     cap = ps_percent * peak
     out = np.full(winds.shape, float(lim.fine_pitch))
     for i, (V, lm) in enumerate(zip(winds, lam)):
@@ -309,15 +305,10 @@ def control_law(tun: BaselineTuning, n_blades: int) -> ca.Function:
     else:
         d_pc = d_vs = 0.0
     # --- pitch PI --------------------------------------------------------------------------------
-    kp = ca.pw_lin(bf, ca.DM(tun.schedule_pitch), ca.DM(tun.pitch_kp)) if len(tun.schedule_pitch) > 1 else tun.pitch_kp[0]
-    ki = ca.pw_lin(bf, ca.DM(tun.schedule_pitch), ca.DM(tun.pitch_ki)) if len(tun.schedule_pitch) > 1 else tun.pitch_ki[0]
-    # hold the end values outside the schedule
-    kp = ca.if_else(bf < tun.schedule_pitch[0], tun.pitch_kp[0], ca.if_else(bf > tun.schedule_pitch[-1], tun.pitch_kp[-1], kp))
-    ki = ca.if_else(bf < tun.schedule_pitch[0], tun.pitch_ki[0], ca.if_else(bf > tun.schedule_pitch[-1], tun.pitch_ki[-1], ki))
-    beta_min = ca.fmax(tun.fine_pitch, ca.pw_lin(v_est, ca.DM(tun.ps_winds), ca.DM(tun.ps_min_pitch)))
-    beta_min = ca.if_else(v_est <= tun.ps_winds[0], tun.ps_min_pitch[0], ca.if_else(v_est >= tun.ps_winds[-1],
-                          tun.ps_min_pitch[-1], beta_min))
-    beta_min = ca.fmax(beta_min, tun.fine_pitch)
+    # schedules hold their end values outside the grid
+    kp = table(bf, tun.schedule_pitch, tun.pitch_kp)
+    ki = table(bf, tun.schedule_pitch, tun.pitch_ki)
+    beta_min = ca.fmax(table(v_est, tun.ps_winds, tun.ps_min_pitch), tun.fine_pitch)
     e_pc = wf - (wr + d_pc)
     I_pc0 = ca.if_else(first, pitch_meas, Z["pitch_integral"])
     I_pc = ca.fmin(ca.fmax(I_pc0 + ki * e_pc * dt, beta_min), tun.max_pitch)
@@ -347,7 +338,7 @@ def control_law(tun: BaselineTuning, n_blades: int) -> ca.Function:
     return ca.Function("baseline", [z, m, t], [z_next, cmd, aux], ["z", "meas", "t"], ["z_next", "cmd", "aux"])
 
 
-class BaselineController:
+class BaselineController(TunedLawController):
     """ROSCO-like baseline controller (see the module docstring).
 
     Parameters
@@ -359,37 +350,20 @@ class BaselineController:
 
     name = "baseline"
     information = "measured"
+    _label = "baseline"
 
     def __init__(self, settings: BaselineSettings | None = None, tuning: BaselineTuning | None = None) -> None:
-        self._settings = tuning.settings if tuning is not None else (settings or BaselineSettings())
-        self.tuning = tuning
-        self.dt = self._settings.dt
-        self._fn: ca.Function | None = None
-        self._key: Any = None
-        self._n = 0
+        super().__init__(settings or BaselineSettings(), tuning)
+
+    def _tune(self, plant: PlantInfo) -> BaselineTuning:
+        return tune_baseline(plant.plant, self._settings, air_density=plant.air_density)
+
+    def _law(self, n_blades: int) -> ca.Function:
+        return control_law(self.tuning, n_blades)
 
     # --- Controller protocol ----------------------------------------------------------------------
-    def reset(self, plant: PlantInfo, *, seed: int | None = None) -> None:
-        if plant.plant is None:
-            raise InputError("PlantInfo.plant", None, "a Plant (the baseline tunes itself on it)")
-        key = (id(plant.plant), float(plant.air_density))
-        if self.tuning is None or (self._key is not None and self._key != key and self._auto):
-            self.tuning = tune_baseline(plant.plant, self._settings, air_density=plant.air_density)
-            self._auto = True
-        else:
-            self._auto = getattr(self, "_auto", False)
-        self._key = key
-        if self._fn is None or getattr(self, "_built_tuning", None) is not self.tuning or self._n != plant.n_blades:
-            self._n = plant.n_blades
-            self._runner = CompiledLaw(control_law(self.tuning, self._n))
-            self._fn = self._runner.fn
-            self._built_tuning = self.tuning  # kept alive here, so identity is safe
-        self._runner.reset()
-
     def step(self, t: float, meas: Measurements) -> Command:
-        if self._fn is None:
-            raise InputError("BaselineController", "not reset", "reset(plant_info) before step()")
-        c = self._runner.step(t, meas)
+        c = self._step(t, meas)
         return Command(float(c[0]), float(c[1]))
 
     def settings(self) -> dict[str, Any]:
@@ -397,13 +371,6 @@ class BaselineController:
         if self.tuning is not None:
             out["tuning"] = self.tuning.summary()
         return out
-
-    # --- compiled loop ------------------------------------------------------------------------------
-    def casadi_step(self, plant: PlantInfo) -> Any:
-        """The control law for the simulation's compiled loop (reset must have been called)."""
-        if self._fn is None:
-            self.reset(plant)
-        return self._runner.compiled_step()
 
     @property
     def wind_estimate(self) -> float:

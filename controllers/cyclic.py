@@ -138,7 +138,8 @@ from windctl.errors import InputError, SolverError, WindctlError
 from .base import Command, Measurements, PlantInfo
 from .baseline import STATE_NAMES as _BASE_Z
 from .baseline import BaselineSettings, BaselineTuning, tune_baseline
-from .law import CompiledLaw
+from .law import TunedLawController
+from .law import table as _table
 
 __all__ = ["Harmonics", "PitchLimitMode", "ScheduleVariable", "TuningModel", "IPCSettings", "IPCPoint",
            "IPCTuning", "IPCController", "tune_ipc", "coleman", "inverse_coleman", "azimuth_harmonics"]
@@ -703,13 +704,6 @@ AUX_NAMES = ("wind_estimate", "schedule_variable", "moment_c", "moment_s", "pitc
              "amplitude_limit", "pitch_cyclic_c2", "pitch_cyclic_s2", "ki", "offset", "pitch_collective")
 
 
-def _table(x: Any, grid: np.ndarray, vals: np.ndarray) -> Any:
-    if len(grid) == 1 or np.allclose(vals, vals[0], rtol=0, atol=0):
-        return float(vals[0])
-    xc = ca.fmin(ca.fmax(x, float(grid[0])), float(grid[-1]))
-    return ca.pw_lin(xc, ca.DM(grid), ca.DM(vals))
-
-
 def _norm(a: Any, b: Any) -> Any:
     return ca.sqrt(a * a + b * b + _TINY**2)
 
@@ -812,7 +806,7 @@ def _control_law(tun: IPCTuning, n_blades: int) -> ca.Function:
 # ---------------------------------------------------------------------------------------------
 # The controller
 # ---------------------------------------------------------------------------------------------
-class IPCController:
+class IPCController(TunedLawController):
     """Baseline + individual pitch control (see the module docstring).
 
     Parameters
@@ -824,40 +818,25 @@ class IPCController:
 
     name = "ipc"
     information = "measured"
+    _label = "IPC"
 
     def __init__(self, settings: IPCSettings | None = None, tuning: IPCTuning | None = None) -> None:
         if settings is not None and not isinstance(settings, IPCSettings):
             raise InputError("settings", settings, "an IPCSettings")
         if tuning is not None and not isinstance(tuning, IPCTuning):
             raise InputError("tuning", tuning, "an IPCTuning (from tune_ipc)")
-        self._settings = tuning.settings if tuning is not None else (settings or IPCSettings())
-        self.tuning = tuning
-        self._auto = tuning is None
-        self.dt = self._settings.dt
-        self._fn: ca.Function | None = None
-        self._key: Any = None
-        self._n = 0
+        super().__init__(settings or IPCSettings(), tuning)
+
+    def _tune(self, plant: PlantInfo) -> IPCTuning:
+        return tune_ipc(plant.plant, self._settings, air_density=plant.air_density)
+
+    def _law(self, n_blades: int) -> ca.Function:
+        return _control_law(self.tuning, n_blades)
 
     # --- Controller protocol ----------------------------------------------------------------
-    def reset(self, plant: PlantInfo, *, seed: int | None = None) -> None:
-        """Tune on the plant if needed and clear the controller states."""
-        if plant.plant is None:
-            raise InputError("PlantInfo.plant", None, "a Plant (the IPC tunes itself on it)")
-        key = (id(plant.plant), float(plant.air_density))
-        if self.tuning is None or (self._auto and self._key != key):
-            self.tuning = tune_ipc(plant.plant, self._settings, air_density=plant.air_density)
-        if self._fn is None or self._key != key or self._n != plant.n_blades:
-            self._n = plant.n_blades
-            self._runner = CompiledLaw(_control_law(self.tuning, self._n))
-            self._fn = self._runner.fn
-        self._key = key
-        self._runner.reset()
-
     def step(self, t: float, meas: Measurements) -> Command:
         """The command for the next sample period."""
-        if self._fn is None:
-            raise InputError("IPCController", "not reset", "reset(plant_info) before step()")
-        c = self._runner.step(t, meas)
+        c = self._step(t, meas)
         indiv = tuple(float(v) for v in c[4:]) if self._settings.harmonics == "1P+2P" else None
         return Command(float(c[0]), float(c[1]), float(c[2]), float(c[3]), indiv)
 
@@ -877,13 +856,6 @@ class IPCController:
         if self.tuning is not None:
             out["tuning"] = self.tuning.summary()
         return out
-
-    # --- compiled loop ---------------------------------------------------------------------------
-    def casadi_step(self, plant: PlantInfo) -> Any:
-        """The control law for the simulation's compiled loop (tunes on ``plant`` if not reset)."""
-        if self._fn is None:
-            self.reset(plant)
-        return self._runner.compiled_step()
 
     # --- diagnostics -------------------------------------------------------------------------------
     @property

@@ -181,13 +181,10 @@ class DisconController:
         symbol: str = "DISCON",
         swap_size: int = SWAP_SIZE,
     ) -> None:
+        # DisconConfig converts the paths and the overrides (mapping or pairs) and validates them
         self.config = DisconConfig(
-            library=Path(library), discon_in=Path(discon_in), dt=dt, pitch_mode=pitch_mode,
-            logging_level=logging_level,
-            overrides=tuple(overrides.items()) if isinstance(overrides, Mapping) else
-            tuple(overrides) if isinstance(overrides, (list, tuple)) else overrides,
-            workdir=None if workdir is None else Path(workdir), output_name=output_name, symbol=symbol,
-            swap_size=swap_size,
+            library=library, discon_in=discon_in, dt=dt, pitch_mode=pitch_mode, logging_level=logging_level,
+            overrides=overrides, workdir=workdir, output_name=output_name, symbol=symbol, swap_size=swap_size,
         )
         self._init_runtime()
 

@@ -155,6 +155,8 @@ class WindSpeedEKF:
     def __init__(self, model: Any, dt: float, settings: EKFSettings | None = None, *, compile: bool | None = None) -> None:
         from windctl.codegen import compile_function
 
+        from .nmpc.model import rk4
+
         s = settings or EKFSettings()
         self.settings = s
         self.dt = float(dt)
@@ -163,16 +165,7 @@ class WindSpeedEKF:
         u = ca.SX.sym("u", 2)
         p = ca.SX.sym("p", model.n_params)
         xr, V = x[:nr], x[nr]
-        h = self.dt / s.substeps
-        xk = xr
-        f = model.rotor_dynamics
-        for _ in range(s.substeps):
-            k1 = f(xk, u, V, p)
-            k2 = f(xk + h / 2 * k1, u, V, p)
-            k3 = f(xk + h / 2 * k2, u, V, p)
-            k4 = f(xk + h * k3, u, V, p)
-            xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        xn = ca.vertcat(xk, V)
+        xn = ca.vertcat(rk4(model.rotor_dynamics, xr, self.dt / s.substeps, s.substeps, u, V, p), V)
         pred = ca.Function("ekf_predict", [x, u, p], [xn, ca.jacobian(xn, x)])
         y = model.rotor_measurements(xr, u, V, p)
         meas = ca.Function("ekf_measure", [x, u, p], [y, ca.jacobian(y, x)])

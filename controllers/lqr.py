@@ -36,14 +36,14 @@ wind speed (scheduling terms included) as a discrete python-control ``StateSpace
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from windctl.errors import InputError, SolverError
 
-from .base import Command, Measurements, PlantInfo
+from .base import Command, Measurements, PlantInfo, check_number_fields
 
 __all__ = ["LQRSettings", "LQRDesign", "LQRController", "design_lqr"]
 
@@ -106,11 +106,7 @@ class LQRSettings:
     actuator_noise: tuple[float, float] = (0.5, 0.5)
 
     def __post_init__(self) -> None:
-        for f in fields(self):  # numbers first: a string or a list where a number belongs
-            v = getattr(self, f.name)
-            if f.type in ("float", "float | None") and not (v is None and "None" in f.type):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and abs(v) <= 1e6):
-                    raise InputError(f"LQRSettings.{f.name}", v, "a finite number (magnitude <= 1e6)")
+        check_number_fields(self)  # numbers first: a string or a list where a number belongs
         if isinstance(self.dt, bool) or not isinstance(self.dt, (int, float)) or not (self.dt > 0 and math.isfinite(self.dt)):
             raise InputError("LQRSettings.dt", self.dt, "a sample period > 0 s")
         for k, n in (("winds", None), ("actuator_noise", 2), ("measurement_noise", 4)):
@@ -344,22 +340,19 @@ def _state_scale(name: str, value: float, rated_torque: float) -> float:
     return max(abs(float(value)), 0.1)
 
 
-def _interp_weights(grid: np.ndarray, s: float) -> tuple[int, float]:
-    """Segment index ``j`` and weight ``w`` with ``value = (1 - w) v[j] + w v[j + 1]`` (clamped)."""
-    s = min(max(s, grid[0]), grid[-1])
-    j = int(np.clip(np.searchsorted(grid, s) - 1, 0, len(grid) - 2))
-    w = (s - grid[j]) / (grid[j + 1] - grid[j])
-    return j, float(w)
-
-
 class _Lerp:
-    """Linear interpolation on the design grid at ``s`` (clamped): ``lerp(array_over_grid)``."""
+    """Linear interpolation on the design grid at ``s`` clamped to the grid: ``lerp(array_over_grid)``.
+
+    ``s`` is the clamped value; ``j`` and ``w`` the segment and weight of
+    ``value = (1 - w) v[j] + w v[j + 1]``.
+    """
 
     __slots__ = ("s", "j", "w")
 
     def __init__(self, grid: np.ndarray, s: float) -> None:
-        self.s = s
-        self.j, self.w = _interp_weights(grid, s)
+        s = min(max(s, grid[0]), grid[-1])
+        j = int(np.clip(np.searchsorted(grid, s) - 1, 0, len(grid) - 2))
+        self.s, self.j, self.w = float(s), j, float((s - grid[j]) / (grid[j + 1] - grid[j]))
 
     def __call__(self, a: np.ndarray) -> np.ndarray:
         return (1 - self.w) * a[self.j] + self.w * a[self.j + 1]
@@ -402,11 +395,8 @@ class LQRController:
             raise InputError("PlantInfo.turbine", plant.n_blades, f"a {d.n_blades}-bladed rotor (the design's)")
         # the estimate is initialised from the first measurement (see step)
         V0 = float(d.winds[len(d.winds) // 2])
-        j, w = _interp_weights(d.winds, V0)
-        xop = (1 - w) * d.x_op[j] + w * d.x_op[j + 1]
-        self._xe = np.concatenate([xop, [V0]])  # prior estimate x[k|k-1]
+        self._xe = np.concatenate([self._at(V0)(d.x_op), [V0]])  # prior estimate x[k|k-1]
         self._z = 0.0
-        self._u_prev = (1 - w) * d.u_op[j] + w * d.u_op[j + 1]
         self._started = False
         self._ready = True
         self._last: dict[str, float] = {}
@@ -425,8 +415,7 @@ class LQRController:
             # initialise at the steady point matching the first measurement (speed below rated,
             # pitch above rated), then overwrite the measured states
             V0 = self._steady_wind(y[0], y[1])
-            j, w = _interp_weights(d.winds, V0)
-            xe = np.concatenate([(1 - w) * d.x_op[j] + w * d.x_op[j + 1], [V0]])
+            xe = np.concatenate([self._at(V0)(d.x_op), [V0]])
             names = d.state_names
             xe[names.index("rotor_speed")] = y[0]
             for k, n in enumerate(names):
@@ -435,17 +424,16 @@ class LQRController:
                 elif n == "generator_torque":
                     xe[k] = y[2]
             self._xe = xe
-            self._u_prev = np.array([y[1], y[2]])
             self._started = True
         # --- measurement update: operating point at the prior wind estimate, matrices at the
         # scheduling variable (the same value unless scheduling on the measured pitch)
-        op0 = self._at(self._clip(float(self._xe[-1])))
+        op0 = self._at(float(self._xe[-1]))
         mat0 = self._at(self._schedule(float(self._xe[-1]), y[1]))
         xe_op = np.concatenate([op0(d.x_op), [op0.s]])
         innov = y - op0(d.y_op) - mat0(d.Cm) @ (self._xe - xe_op)
         xf = self._xe + mat0(d.M) @ innov
         # --- control law at the filtered estimate
-        op = self._at(self._clip(float(xf[-1])))
+        op = self._at(float(xf[-1]))
         mat = self._at(self._schedule(float(xf[-1]), y[1]))
         x_op, u_op, K = op(d.x_op), op(d.u_op), mat(d.K)
         iw = d.rotor_speed_index
@@ -463,7 +451,6 @@ class LQRController:
         # --- prediction with the command sent
         xe_op = np.concatenate([x_op, [op.s]])
         self._xe = xe_op + mat(d.Phi) @ (xf - xe_op) + mat(d.Gamma) @ (u - u_op)
-        self._u_prev = u
         self._last = {"wind_estimate": float(xf[-1]), "schedule": float(mat.s),
                       "rotor_speed_reference": float(x_op[iw]), "integral": float(self._z)}
         return Command(generator_torque=float(u[1]), pitch_collective=float(u[0]))
@@ -499,11 +486,6 @@ class LQRController:
         if len(om) >= 2 and np.all(np.diff(om) > 0):
             return float(np.interp(rotor_speed, om, ws))
         return float(d.winds[len(d.winds) // 2])
-
-    def _clip(self, wind: float) -> float:
-        d = self.design
-        assert d is not None
-        return float(min(max(wind, d.winds[0]), d.winds[-1]))
 
     def _at(self, s: float) -> "_Lerp":
         assert self.design is not None
@@ -552,15 +534,14 @@ class LQRController:
         s = float(wind_speed)
         if self._settings.schedule_on == "measured_pitch":
             raise InputError("schedule_on", "measured_pitch", "'estimated_wind' for the linearized controller")
-        j, w = _interp_weights(d.winds, s)
-        lerp = lambda a: (1 - w) * a[j] + w * a[j + 1]  # noqa: E731
+        lerp = _Lerp(d.winds, s)
         # slopes of the piecewise-linear schedules (mean of the adjacent segments at a grid point)
-        at_grid = np.abs(d.winds - min(max(s, d.winds[0]), d.winds[-1])) < 1e-12
+        at_grid = np.abs(d.winds - lerp.s) < 1e-12
         if np.any(at_grid):
             k = int(np.argmax(at_grid))
             segs = [kk for kk in (k - 1, k) if 0 <= kk < len(d.winds) - 1]
         else:
-            segs = [j]
+            segs = [lerp.j]
 
         def slope_(a: np.ndarray) -> np.ndarray:
             return np.mean([(a[kk + 1] - a[kk]) / (d.winds[kk + 1] - d.winds[kk]) for kk in segs], axis=0)

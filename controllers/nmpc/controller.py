@@ -272,13 +272,13 @@ class NMPCController:
             return False, f"solver raised {type(exc).__name__}: {exc}", 0
         return bool(res.ok), str(res.status), int(getattr(res, "iterations", 0))
 
-    def _limited(self, cmd: np.ndarray, *, rate_limit: bool = True) -> np.ndarray:
+    def _limited(self, cmd: np.ndarray) -> np.ndarray:
+        """``[pitch, torque]`` within the rate limits from the last command and the position limits."""
         L = self.model.limits
         out = np.array(cmd, dtype=float)
-        if rate_limit:
-            dp, dT = L.pitch_rate_max * self.dt, L.torque_rate_max * self.dt
-            out[0] = min(max(out[0], self._last_cmd[0] - dp), self._last_cmd[0] + dp)
-            out[1] = min(max(out[1], self._last_cmd[1] - dT), self._last_cmd[1] + dT)
+        dp, dT = L.pitch_rate_max * self.dt, L.torque_rate_max * self.dt
+        out[0] = min(max(out[0], self._last_cmd[0] - dp), self._last_cmd[0] + dp)
+        out[1] = min(max(out[1], self._last_cmd[1] - dT), self._last_cmd[1] + dT)
         out[0] = min(max(out[0], L.pitch_min), L.pitch_max)
         out[1] = min(max(out[1], 0.0), L.torque_max)
         if not np.all(np.isfinite(out)):

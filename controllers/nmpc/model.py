@@ -39,7 +39,7 @@ import numpy as np
 
 from windctl.errors import SolverError
 
-__all__ = ["PredictionModel", "prediction_model", "Limits", "STATE_NAMES", "INPUT_NAMES", "REFERENCE_NAMES"]
+__all__ = ["PredictionModel", "prediction_model", "rk4", "Limits", "STATE_NAMES", "INPUT_NAMES", "REFERENCE_NAMES"]
 
 STATE_NAMES = ("rotor_speed", "inflow_mean", "inflow_cos", "inflow_sin", "pitch", "generator_torque")
 STATE_UNITS = ("rad/s", "m/s", "1/s", "1/s", "rad", "N*m")
@@ -78,6 +78,17 @@ def prediction_model(plant: Any, *, air_density: float, azimuth_samples: int = 1
         cache[key] = PredictionModel(plant, air_density=air_density, azimuth_samples=azimuth_samples,
                                      speed_limit=speed_limit, power_limit=power_limit)
     return cache[key]
+
+
+def rk4(f: Any, x: Any, h: float, substeps: int, *args: Any) -> Any:
+    """``substeps`` classical Runge-Kutta steps of length ``h`` of ``x' = f(x, *args)`` (arguments held)."""
+    for _ in range(substeps):
+        k1 = f(x, *args)
+        k2 = f(x + h / 2 * k1, *args)
+        k3 = f(x + h / 2 * k2, *args)
+        k4 = f(x + h * k3, *args)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
 
 
 class PredictionModel:
@@ -185,15 +196,7 @@ class PredictionModel:
         V = ca.SX.sym("V")
         p = ca.SX.sym("p", self.n_params)
         Sx, Su = ca.DM(self.x_scale), ca.DM(self.u_scale)
-        u = Su * us
-        h = dt / substeps
-        xk = Sx * xs
-        for _ in range(substeps):
-            k1 = self.f(xk, u, V, p)
-            k2 = self.f(xk + h / 2 * k1, u, V, p)
-            k3 = self.f(xk + h / 2 * k2, u, V, p)
-            k4 = self.f(xk + h * k3, u, V, p)
-            xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xk = rk4(self.f, Sx * xs, dt / substeps, substeps, Su * us, V, p)
         return ca.Function("F_pred", [xs, us, V, p], [xk / Sx], ["x", "u", "V", "p"], ["x_next"])
 
     # ------------------------------------------------------------------------------------

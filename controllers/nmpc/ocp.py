@@ -131,6 +131,7 @@ class OCP:
         self.x_lb = np.array([L.pitch_min, 0.0]) / Sx[4:6]
         self.x_ub = np.array([L.pitch_max, L.torque_max]) / Sx[4:6]
         self._sens: dict[Any, ca.Function] = {}
+        self._rollout: ca.Function | None = None
 
     # ------------------------------------------------------------------------------------
     def _weights(self) -> np.ndarray:
@@ -294,11 +295,16 @@ class OCP:
         return np.concatenate([x0, np.asarray(theta, dtype=float).ravel(order="F"), self.model.p, self.weights])
 
     def rollout(self, x0: np.ndarray, U: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        """States ``(nx, N+1)`` from scaled ``x0`` under scaled inputs ``U (nu, N)``."""
+        """States ``(nx, N+1)`` from scaled ``x0`` under scaled inputs ``U (nu, N)`` (winds ``theta[0]``).
+
+        One call of :attr:`F` accumulated over the horizon (``mapaccum``, built once): the
+        solvers re-initialize from a rollout every sample while the baseline is in charge.
+        """
+        if self._rollout is None:
+            self._rollout = self.F.mapaccum("nmpc_rollout", self.N, [0], [0])
         X = np.zeros((self.nx, self.N + 1))
         X[:, 0] = x0
-        for k in range(self.N):
-            X[:, k + 1] = np.asarray(self.F(X[:, k], U[:, k], theta[0, k], self.model.p)).ravel()
+        X[:, 1:] = np.asarray(self._rollout(x0, U, theta[:1, :self.N], self.model.p))
         return X
 
     def cost(self, z: np.ndarray, x0: np.ndarray, theta: np.ndarray) -> float:
