@@ -473,16 +473,24 @@ class _Loaded:
             text = " ".join(self.msg.value.decode("utf-8", errors="replace").split())
         return code, text
 
+    def final_call(self) -> None:
+        """Send the final call (status -1), unless the controller never ran, failed or already received it."""
+        if self.fn is None or self.status != CallStatus.RUNNING or self.failed or self.finished:
+            return
+        self.status = CallStatus.FINAL
+        self.finished = True
+        code, text = self.invoke()
+        if code < 0:
+            raise DisconError(f"DISCON library {self.label} failed in its final call: {text or 'no message'}")
+
     def release(self, final_call: bool, raise_errors: bool) -> None:
         error: DisconError | None = None
         try:
-            if final_call and self.fn is not None and self.status == CallStatus.RUNNING and not self.failed \
-                    and not self.finished:
-                self.status = CallStatus.FINAL
-                self.finished = True
-                code, text = self.invoke()
-                if code < 0:
-                    error = DisconError(f"DISCON library {self.label} failed in its final call: {text or 'no message'}")
+            if final_call:
+                try:
+                    self.final_call()
+                except DisconError as exc:
+                    error = exc
         finally:
             self.fn = None
             if self.lib is not None:
@@ -763,14 +771,7 @@ class DisconLibrary:
 
         Does nothing if the controller never ran, failed, or already received it.
         """
-        st = self._require()
-        if st.status != CallStatus.RUNNING or st.failed or st.finished:
-            return
-        st.status = CallStatus.FINAL
-        st.finished = True
-        code, text = st.invoke()
-        if code < 0:
-            raise DisconError(f"DISCON library {self.path} failed in its final call: {text or 'no message'}")
+        self._require().final_call()
 
     def __repr__(self) -> str:
         state = "open" if self.is_open else "closed"

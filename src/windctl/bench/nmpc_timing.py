@@ -36,6 +36,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..io import atomic_write_text
+
 __all__ = ["run_nmpc_timing", "closed_loop_comparison", "comparison_markdown", "SCHEMA_VERSION"]
 
 SCHEMA_VERSION = 1
@@ -198,10 +200,7 @@ def run_nmpc_timing(out_dir: str | os.PathLike, *, intervals: int = 50, horizon:
                       "measured": "wall (and thread CPU) time of each sample's solve, first sample included"}
     doc["machine"] = {"cpus": os.cpu_count(), "load_average_start": load0, "load_average_end": _load(),
                       "python": platform.python_version(), "platform": platform.platform(), "codegen": compiler_status()}
-    text = json.dumps(_finite(doc), indent=2) + "\n"
-    tmp = out / "nmpc_timing.json.tmp"
-    tmp.write_text(text)
-    os.replace(tmp, out / "nmpc_timing.json")
+    atomic_write_text(out / "nmpc_timing.json", json.dumps(_finite(doc), indent=2) + "\n")
     return doc
 
 

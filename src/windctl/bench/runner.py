@@ -48,6 +48,8 @@ from typing import Any, Callable, Iterator, Literal, Mapping, Sequence
 
 from ..errors import DisconError, InputError, WindctlError
 from ..io import atomic_write_text
+from ..sim.metrics import Metric
+from ..sim.results import jsonable
 from .suites import BENCH_SCHEMA_VERSION, Case, ControllerSpec, Suite, get_suite
 
 __all__ = [
@@ -78,21 +80,9 @@ _LOG_TAIL = 4000  # characters of captured controller output kept in a case reco
 # ---------------------------------------------------------------------------------------------
 # results of one case
 # ---------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class MetricValue:
-    """One metric of a case.
-
-    Attributes
-    ----------
-    value : float
-    unit : str
-        SI unit or ``-``.
-    description : str
-    """
-
-    value: float
-    unit: str
-    description: str = ""
+#: One metric of a case: the record :func:`~windctl.sim.metrics.compute_metrics` returns
+#: (``value``, ``unit`` -- SI or ``-`` --, ``description``).
+MetricValue = Metric
 
 
 @dataclass(frozen=True)
@@ -397,6 +387,16 @@ def _ensure_registered(spec: ControllerSpec, entry: Any) -> None:
         register_controller(entry, replace=True)
 
 
+def _close_quietly(ctrl: Any) -> None:
+    """``ctrl.close()`` if it has one, ignoring its errors (closing is best effort)."""
+    close = getattr(ctrl, "close", None)
+    if callable(close):
+        try:
+            close()
+        except Exception:  # noqa: BLE001 - closing is best effort
+            pass
+
+
 def _status_of(sim_status: str) -> CaseStatus:
     return {"ok": "ok", "shutdown": "shutdown"}.get(sim_status, "failed")  # type: ignore[return-value]
 
@@ -462,12 +462,7 @@ def run_case(case: Case, entry: Any = None, capture_output: bool = True, wind_ca
                 sim = simulate(plant, ctrl, scen, t_final=case.scenario.t_final, seed=case.seed, options=opts,
                                faults=case.scenario.fault_set())
             finally:
-                close = getattr(ctrl, "close", None)
-                if callable(close):
-                    try:
-                        close()
-                    except Exception:  # noqa: BLE001 - closing is best effort
-                        pass
+                _close_quietly(ctrl)
         status = _status_of(sim.status)
         reason = "" if sim.reason is None else str(sim.reason)
         if status == "failed" and not reason:
@@ -479,7 +474,7 @@ def run_case(case: Case, entry: Any = None, capture_output: bool = True, wind_ca
                                    rated_rotor_speed=float(spec.limits.rated_rotor_speed), n_blades=plant.n_blades,
                                    settle_time=case.scenario.settle_time,
                                    rated_wind_speed=float(spec.limits.rated_wind_speed))
-            metrics = tuple((k, MetricValue(float(m.value), m.unit, m.description)) for k, m in mets.items())
+            metrics = tuple(mets.items())
         events = list(sim.events) + [{"time": None, "kind": "warning", "detail": f"{w.category.__name__}: {w.message}"}
                                      for w in caught[:20]]
         settings = sim.metadata.get("controller", {}).get("settings", {})
@@ -487,8 +482,8 @@ def run_case(case: Case, entry: Any = None, capture_output: bool = True, wind_ca
         kept = dataclasses.replace(sim, time=sim.time[::k], data=sim.data[::k]) if k > 1 else sim
         res = CaseResult(**base, status=status, reason=reason, information=information, metrics=metrics,
                          duration=float(sim.duration), wall_time_s=float(sim.wall_time_s),
-                         case_time_s=time.perf_counter() - t0, events=tuple(_jsonable(events)),
-                         controller_settings=_jsonable(settings), log="".join(log))
+                         case_time_s=time.perf_counter() - t0, events=tuple(jsonable(events)),
+                         controller_settings=jsonable(settings), log="".join(log))
         return CaseOutput(res, kept if kept.time.size else None)
     except Exception as exc:  # noqa: BLE001 - a failing case is an outcome, not a crash of the suite
         tb = traceback.extract_tb(exc.__traceback__)
@@ -496,21 +491,6 @@ def run_case(case: Case, entry: Any = None, capture_output: bool = True, wind_ca
         reason = f"{type(exc).__name__}: {exc}{where}"
         return CaseOutput(CaseResult(**base, status="failed", reason=reason, information=information,
                                      case_time_s=time.perf_counter() - t0, log="".join(log)))
-
-
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, Mapping):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, (str, int, bool)) or o is None:
-        return o
-    try:
-        return _jsonable(o.item())
-    except AttributeError:
-        return repr(o)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -540,12 +520,7 @@ def controller_availability(spec: ControllerSpec) -> tuple[Any, str]:
     except Exception:  # noqa: BLE001 - reported by the cases themselves
         return entry, ""
     finally:
-        close = getattr(ctrl, "close", None)
-        if callable(close):
-            try:
-                close()
-            except Exception:  # noqa: BLE001
-                pass
+        _close_quietly(ctrl)
     return entry, ""
 
 
@@ -800,7 +775,7 @@ def _write_bench_json(run: BenchRun, turbine: str, params: str | None, resume: b
         "windctl": __version__,
         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
-    return atomic_write_text(run.out_dir / "bench.json", json.dumps(_jsonable(doc), indent=2) + "\n")
+    return atomic_write_text(run.out_dir / "bench.json", json.dumps(jsonable(doc), indent=2) + "\n")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -154,6 +154,9 @@ def _sample_function(plant: Any, dt: float, n_sub: int, sensors: SensorModel, *,
     cache = plant.__dict__.setdefault("_cache", {})
     if key in cache:
         return cache[key]
+    if compiled:  # the C version of the (cached) symbolic one: the graph is built once
+        cache[key] = compile_function(_sample_function(plant, dt, n_sub, sensors, compiled=False))
+        return cache[key]
     N = plant.n_blades
     spec = plant.spec
     st, ins, outs = plant.states, plant.inputs, plant.outputs
@@ -278,8 +281,6 @@ def _sample_function(plant: Any, dt: float, n_sub: int, sensors: SensorModel, *,
     F = ca.Function("sample", [x, zs, cmd, D, noise, freeze, fault, sup, p], [xk, zs_next, meas, y, demands],
                     ["x", "zs", "cmd", "D", "noise", "freeze", "fault", "sup", "p"],
                     ["x_next", "zs_next", "meas", "y", "demand"])
-    if compiled:
-        F = compile_function(F)
     cache[key] = F
     return F
 
@@ -439,7 +440,6 @@ def simulate(plant: Any, controller: Any, scenario: Any, *, t_final: float | Non
     anemo = np.concatenate([Dsub[:1, -1], anemo[:-1]])
     SUP = sv.sample_inputs(t_ctrl, anemo, w_rated)
 
-    F = _sample_function(plant, dt_c, n_sub, opts.sensors)
     y0 = plant.output(x0, u0, Dsub[0, :len(dist_names)], p)
     raw0 = np.array([Dsub[0, -1] if n == "hub_wind_speed" else y0[plant.outputs.index(n)] for n in mnames])
     n_sens = nm * (2 + opts.sensors.delay_samples)
@@ -451,18 +451,21 @@ def simulate(plant: Any, controller: Any, scenario: Any, *, t_final: float | Non
     use_compiled = hasattr(controller, "casadi_step") and opts.compiled is not False
     if opts.compiled and not hasattr(controller, "casadi_step"):
         raise InputError("SimulationOptions.compiled", True, f"a controller with casadi_step() ({type(controller).__name__} has none)")
+    # only the loop that runs needs its sample function: the Python loop calls the compiled one,
+    # the compiled loop composes the symbolic one with the controller and compiles the whole
     if use_compiled:
         F_raw = _sample_function(plant, dt_c, n_sub, opts.sensors, compiled=False)
         cs = controller.casadi_step(info)
         roll = _compiled_loop(F_raw, cs, x0.size, zs0.size, nm, p.size, n_sub)
+    else:
+        F = _sample_function(plant, dt_c, n_sub, opts.sensors)
     wall0 = _time.perf_counter()
     if use_compiled:
         X, Y, CMD, DEM, S, status_extra = _run_compiled(roll, cs, x0, zs0, raw0, Dsub, noise, freeze, fault, SUP, p,
                                                         t_ctrl, n_sub, n_sens)
     else:
         X, Y, CMD, DEM, S, status_extra = _run_python(F, controller, x0, zs0, raw0, Dsub, noise, freeze, fault, SUP, p,
-                                                      t_ctrl, n_sub, mnames, Measurements, progress, len(dist_names),
-                                                      n_sens)
+                                                      t_ctrl, n_sub, mnames, Measurements, progress, n_sens)
     wall = _time.perf_counter() - wall0
     events += status_extra.pop("events", [])
 
@@ -570,7 +573,7 @@ def _fault_arrays(faults: Any, plant: Any, t_ctrl: np.ndarray, mnames: tuple[str
 
 def _run_python(F: ca.Function, controller: Any, x0: np.ndarray, zs0: np.ndarray, m0: np.ndarray, Dsub: np.ndarray,
                 noise: np.ndarray, freeze: np.ndarray, fault: np.ndarray, sup: np.ndarray, p: np.ndarray,
-                t_ctrl: np.ndarray, n_sub: int, mnames: tuple[str, ...], Measurements: type, progress: bool, nd: int,
+                t_ctrl: np.ndarray, n_sub: int, mnames: tuple[str, ...], Measurements: type, progress: bool,
                 n_sens: int) -> tuple:
     from ..controllers.base import Command
 

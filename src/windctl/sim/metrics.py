@@ -217,13 +217,11 @@ def compute_metrics(
     duration = float(t[-1] - t[0])
     dt = np.diff(t)
 
-    def get(name: str) -> np.ndarray | None:
-        if name not in signals:
-            return None
-        return _array(signals, name, time.size)[keep]
-
     def req(name: str) -> np.ndarray:
         return _array(signals, name, time.size)[keep]
+
+    def get(name: str) -> np.ndarray | None:
+        return req(name) if name in signals else None
 
     out: dict[str, Metric] = {}
 

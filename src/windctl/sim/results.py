@@ -9,6 +9,7 @@ faults), and the wind inputs. ``wind_speed`` in the results is the hub-height po
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 from dataclasses import dataclass, field
@@ -20,7 +21,7 @@ import numpy as np
 from ..io import atomic_path, atomic_write_text
 from ..signals import Signal, SignalSet, column_label
 
-__all__ = ["SimulationResult", "software_versions"]
+__all__ = ["SimulationResult", "jsonable", "software_versions"]
 
 SCHEMA_VERSION = 1
 
@@ -44,18 +45,23 @@ def software_versions() -> dict[str, str]:
     return out
 
 
-def _jsonable(o: Any) -> Any:
+def jsonable(o: Any) -> Any:
+    """``o`` as JSON data (for results metadata, scenario parameters and benchmark records).
+
+    Mappings become dicts with str keys, sequences and arrays lists, numpy scalars Python
+    numbers, non-finite floats None, and any other object its ``repr``.
+    """
     if isinstance(o, Mapping):
-        return {str(k): _jsonable(v) for k, v in o.items()}
+        return {str(k): jsonable(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
+        return [jsonable(v) for v in o]
     if isinstance(o, np.ndarray):
-        return o.tolist()
+        return jsonable(o.tolist())
     if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, float) and not np.isfinite(o):
-        return None
-    if isinstance(o, (str, int, float, bool)) or o is None:
+        return jsonable(o.item())
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, (str, int, bool)) or o is None:
         return o
     return repr(o)
 
@@ -133,15 +139,15 @@ class SimulationResult:
             "controller": {"name": getattr(controller, "name", type(controller).__name__),
                            "information": getattr(controller, "information", "measured"),
                            "dt": float(getattr(controller, "dt", float("nan"))),
-                           "settings": _jsonable(controller.settings() if hasattr(controller, "settings") else {})},
-            "scenario": _jsonable(wind.metadata()),
+                           "settings": jsonable(controller.settings() if hasattr(controller, "settings") else {})},
+            "scenario": jsonable(wind.metadata()),
             "seed": seed,
             "air_density": float(wind.air_density),
             "simulation": {"max_step": options.max_step, "log_every": options.log_every,
                            "sensors": options.sensors.settings()},
             "software": software_versions(),
         }
-        meta.update({k: _jsonable(v) for k, v in extra.items() if k not in ("reason", "failed")})
+        meta.update({k: jsonable(v) for k, v in extra.items() if k not in ("reason", "failed")})
         rated = {"rated_power": float(spec.limits.rated_power), "rated_rotor_speed": float(spec.limits.rated_rotor_speed),
                  "n_blades": N}
         if hasattr(controller, "events"):
@@ -216,14 +222,14 @@ class SimulationResult:
         mets = self.metrics(settle_time) if self.time.size > 1 else {}
         return {
             "schema_version": SCHEMA_VERSION,
-            "metrics": {k: {"value": _jsonable(float(m.value)), "unit": m.unit} for k, m in mets.items()},
+            "metrics": {k: {"value": jsonable(float(m.value)), "unit": m.unit} for k, m in mets.items()},
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.real_time_factor,
             "status": self.status,
             "reason": self.reason,
             "controller": self.metadata.get("controller", {}),
             "scenario": self.metadata.get("scenario", {}),
-            "events": _jsonable(self.events),
+            "events": jsonable(self.events),
             "metadata": {k: v for k, v in self.metadata.items() if k not in ("controller", "scenario")},
         }
 

@@ -40,6 +40,7 @@ import numpy as np
 from ..errors import InputError, check_finite, check_range
 from ..signals import SignalSet
 from . import iec
+from .results import jsonable
 from .turbulence import generate_field, polar_grid, reduce_field
 
 __all__ = [
@@ -196,7 +197,7 @@ class WindHistory:
         return {
             "name": self.scenario,
             "version": int(self.version),
-            "parameters": _jsonable(self.parameters),
+            "parameters": jsonable(self.parameters),
             "seed": None if self.seed is None else int(self.seed),
         }
 
@@ -304,7 +305,7 @@ class WindScenario:
     def parameters(self) -> dict[str, Any]:
         """The scenario's parameters (everything but ``name`` and ``version``), JSON-serialisable."""
         return {
-            f.name: _jsonable(getattr(self, f.name))
+            f.name: jsonable(getattr(self, f.name))
             for f in dataclasses.fields(self)
             if f.name not in ("name", "version")
         }
@@ -935,16 +936,6 @@ def _ro(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, Mapping):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return x.item()
-    return x
 
 
 def _short_params(s: WindScenario) -> str:

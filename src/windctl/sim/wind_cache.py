@@ -17,11 +17,10 @@ from typing import Any
 import numpy as np
 
 from ..io import atomic_path
+from .wind import DISTURBANCE_NAMES as _SIGNALS
+from .wind import WindHistory
 
 __all__ = ["cached_wind"]
-
-_SIGNALS = ("wind_speed", "wind_direction", "shear_exponent", "wind_gradient_vertical",
-            "wind_gradient_horizontal", "hub_wind_speed")
 
 
 def _key(scenario: Any, grid: np.ndarray, rotor_radius: float, hub_height: float, seed: int | None) -> str:
@@ -38,8 +37,6 @@ def cached_wind(scenario: Any, grid: np.ndarray, *, rotor_radius: float, hub_hei
 
     Random scenarios with ``seed=None`` are not cached (each run draws its own seed).
     """
-    from .wind import WindHistory
-
     if seed is None and getattr(scenario, "random", False):
         return scenario.generate(grid, rotor_radius=rotor_radius, hub_height=hub_height, seed=seed)
     path = Path(cache_dir) / f"{scenario.name}-{_key(scenario, grid, rotor_radius, hub_height, seed)}.npz"
