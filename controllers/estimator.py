@@ -155,7 +155,7 @@ class WindSpeedEKF:
     def __init__(self, model: Any, dt: float, settings: EKFSettings | None = None, *, compile: bool | None = None) -> None:
         from windctl.codegen import compile_function
 
-        from .nmpc.model import rk4
+        from windctl.model.integrators import rk4
 
         s = settings or EKFSettings()
         self.settings = s

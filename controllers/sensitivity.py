@@ -51,9 +51,9 @@ class RotorSensitivity:
 
 def tuning_plant(plant: Any) -> Any:
     """The quasi-steady, ideal-actuator, collective-pitch variant of ``plant`` (cached)."""
-    from windctl.model.plant import Plant, PlantOptions
+    from windctl.model.plant import Plant, PlantOptions, plant_cache
 
-    cache = plant.__dict__.setdefault("_cache", {})
+    cache = plant_cache(plant)
     if "tuning_plant" not in cache:
         opts = PlantOptions(config="fixed", pitch_input="collective", drivetrain="rigid", inflow="quasi_steady",
                             pitch_actuator=False, torque_actuator=False, gravity=False, drag=plant.options.drag)

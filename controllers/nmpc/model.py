@@ -38,8 +38,10 @@ import casadi as ca
 import numpy as np
 
 from windctl.errors import SolverError
+from windctl.model.integrators import rk4
+from windctl.model.plant import plant_cache
 
-__all__ = ["PredictionModel", "prediction_model", "rk4", "Limits", "STATE_NAMES", "INPUT_NAMES", "REFERENCE_NAMES"]
+__all__ = ["PredictionModel", "prediction_model", "Limits", "STATE_NAMES", "INPUT_NAMES", "REFERENCE_NAMES"]
 
 STATE_NAMES = ("rotor_speed", "inflow_mean", "inflow_cos", "inflow_sin", "pitch", "generator_torque")
 STATE_UNITS = ("rad/s", "m/s", "1/s", "1/s", "rad", "N*m")
@@ -73,22 +75,11 @@ def prediction_model(plant: Any, *, air_density: float, azimuth_samples: int = 1
                      power_limit: float = 1.0) -> "PredictionModel":
     """A :class:`PredictionModel`, cached on ``plant`` (building one trims a wind schedule)."""
     key = ("nmpc-prediction-model", float(air_density), int(azimuth_samples), float(speed_limit), float(power_limit))
-    cache = plant.__dict__.setdefault("_cache", {})
+    cache = plant_cache(plant)
     if key not in cache:
         cache[key] = PredictionModel(plant, air_density=air_density, azimuth_samples=azimuth_samples,
                                      speed_limit=speed_limit, power_limit=power_limit)
     return cache[key]
-
-
-def rk4(f: Any, x: Any, h: float, substeps: int, *args: Any) -> Any:
-    """``substeps`` classical Runge-Kutta steps of length ``h`` of ``x' = f(x, *args)`` (arguments held)."""
-    for _ in range(substeps):
-        k1 = f(x, *args)
-        k2 = f(x + h / 2 * k1, *args)
-        k3 = f(x + h / 2 * k2, *args)
-        k4 = f(x + h * k3, *args)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return x
 
 
 class PredictionModel:

@@ -15,7 +15,22 @@ import casadi as ca
 from ..errors import InputError
 from .plant import plant_cache
 
-__all__ = ["rk4_step", "rollout", "simulate_open_loop"]
+__all__ = ["rk4", "rk4_step", "rollout", "simulate_open_loop"]
+
+
+def rk4(f: Any, x: Any, h: float, substeps: int, *args: Any) -> Any:
+    """``substeps`` classical Runge-Kutta steps of length ``h`` of ``x' = f(x, *args)`` (arguments held).
+
+    Works on CasADi symbols and on NumPy arrays; the one RK4 of the package (plant steps, the
+    NMPC prediction model, the EKF, the simulation's sample function).
+    """
+    for _ in range(substeps):
+        k1 = f(x, *args)
+        k2 = f(x + h / 2 * k1, *args)
+        k3 = f(x + h / 2 * k2, *args)
+        k4 = f(x + h * k3, *args)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
 
 
 def rk4_step(plant: Any, dt: float, substeps: int = 1, *, frozen: tuple[str, ...] = (),
@@ -57,13 +72,7 @@ def rk4_step(plant: Any, dt: float, substeps: int = 1, *, frozen: tuple[str, ...
 
     def f(x_: Any, u_: Any, d_: Any, p_: Any) -> Any:
         return plant.f(x_, u_, d_, p_) * mask if held else plant.f(x_, u_, d_, p_)
-    xk = x
-    for _ in range(substeps):
-        k1 = f(xk, u, d, p)
-        k2 = f(xk + h / 2 * k1, u, d, p)
-        k3 = f(xk + h / 2 * k2, u, d, p)
-        k4 = f(xk + h * k3, u, d, p)
-        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    xk = rk4(f, x, h, substeps, u, d, p)
     F = ca.Function(name, [x, u, d, p], [xk], ["x", "u", "d", "p"], ["x_next"])
     cache[key] = F
     return F
