@@ -1,12 +1,16 @@
-"""Small file helpers shared by every writer: atomic writes."""
+"""Small file helpers shared by every writer: atomic writes, and JSON-ready data."""
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
+from typing import Any, Mapping
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path"]
+import numpy as np
+
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path", "jsonable"]
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
@@ -66,3 +70,24 @@ class atomic_path:
                 self.tmp.unlink()
             except FileNotFoundError:
                 pass
+
+
+def jsonable(o: Any) -> Any:
+    """``o`` as JSON data (for results metadata, scenario parameters and benchmark records).
+
+    Mappings become dicts with str keys, sequences and arrays lists, numpy scalars Python
+    numbers, non-finite floats None, and any other object its ``repr``.
+    """
+    if isinstance(o, Mapping):
+        return {str(k): jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return jsonable(o.tolist())
+    if isinstance(o, np.generic):
+        return jsonable(o.item())
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, (str, int, bool)) or o is None:
+        return o
+    return repr(o)

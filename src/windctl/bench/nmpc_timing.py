@@ -36,7 +36,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..io import atomic_write_text
+from ..io import atomic_write_text, jsonable
 
 __all__ = ["run_nmpc_timing", "closed_loop_comparison", "comparison_markdown", "SCHEMA_VERSION"]
 
@@ -200,22 +200,8 @@ def run_nmpc_timing(out_dir: str | os.PathLike, *, intervals: int = 50, horizon:
                       "measured": "wall (and thread CPU) time of each sample's solve, first sample included"}
     doc["machine"] = {"cpus": os.cpu_count(), "load_average_start": load0, "load_average_end": _load(),
                       "python": platform.python_version(), "platform": platform.platform(), "codegen": compiler_status()}
-    atomic_write_text(out / "nmpc_timing.json", json.dumps(_finite(doc), indent=2) + "\n")
+    atomic_write_text(out / "nmpc_timing.json", json.dumps(jsonable(doc), indent=2) + "\n")
     return doc
-
-
-def _finite(o: Any) -> Any:
-    if isinstance(o, dict):
-        return {k: _finite(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_finite(v) for v in o]
-    if isinstance(o, (np.floating, float)):
-        return float(o) if math.isfinite(o) else None
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
 
 
 # ---------------------------------------------------------------------------------------------

@@ -49,6 +49,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError, TurbineFileError
+from ..io import jsonable
 from .mbc import RotatingGroup, nonrotating_names, transform_state_space
 
 if TYPE_CHECKING:
@@ -471,22 +472,8 @@ def _model_dict(m: LinearModel) -> dict[str, Any]:
         d[k] = tuple(getattr(m, k))
     d.update(wind_speed=float(m.wind_speed), azimuth=float(m.azimuth), azimuth_mode=m.azimuth_mode,
              region=m.region, dt=float(m.dt), schema_version=SCHEMA_VERSION,
-             info=json.dumps(_jsonable(m.info), sort_keys=True))
+             info=json.dumps(jsonable(m.info), sort_keys=True))
     return d
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, Mapping):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    if isinstance(v, (np.floating, np.integer)):
-        return v.item()
-    if isinstance(v, (str, int, float, bool)) or v is None:
-        return v
-    return str(v)
 
 
 def _save_npz(d: Mapping[str, Any], path: str | Path) -> Path:

@@ -32,6 +32,7 @@ supervisor's watchdog is on (``on_controller_fault="shutdown"``).
 
 from __future__ import annotations
 
+import inspect
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -42,6 +43,8 @@ import numpy as np
 
 from ..codegen import compile_function
 from ..errors import InputError, SimulationDiverged, WindctlError
+from ..model.integrators import rk4
+from ..model.plant import plant_cache
 from . import supervisor as _sup
 from .results import SimulationResult
 from .sensors import SensorModel, measurement_names
@@ -151,7 +154,7 @@ def _sample_function(plant: Any, dt: float, n_sub: int, sensors: SensorModel, *,
     override (after a trip) -> actuator faults (rate, runaway, stuck; grid loss) -> plant.
     """
     key = ("sample", 2, float(dt), n_sub, repr(sensors.settings()), compiled)
-    cache = plant.__dict__.setdefault("_cache", {})
+    cache = plant_cache(plant)
     if key in cache:
         return cache[key]
     if compiled:  # the C version of the (cached) symbolic one: the graph is built once
@@ -253,11 +256,7 @@ def _sample_function(plant: Any, dt: float, n_sub: int, sensors: SensorModel, *,
                     xd[ir] = ca.if_else(stuck[i] > 0.5, 0, xd[ir])
             return xd
 
-        k1 = fz(xk)
-        k2 = fz(xk + h / 2 * k1)
-        k3 = fz(xk + h / 2 * k2)
-        k4 = fz(xk + h * k3)
-        xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xk = rk4(fz, xk, h, 1)
         for i in range(N):
             if pitch_state[i] is not None:
                 ir = rate_state[i]
@@ -545,9 +544,11 @@ def _fault_arrays(faults: Any, plant: Any, t_ctrl: np.ndarray, mnames: tuple[str
     if not callable(getattr(faults, "arrays", None)):
         raise InputError("faults", faults, "a FaultSet (see windctl.sim.faults) or None")
     try:
-        fa = faults.arrays(t_ctrl, N, mnames, rng=rng)
-    except TypeError:  # an arrays() without the rng keyword
-        fa = faults.arrays(t_ctrl, N, mnames)
+        takes_rng = "rng" in inspect.signature(faults.arrays).parameters
+    except (TypeError, ValueError):  # no signature to read: call it the plain way
+        takes_rng = False
+    # a TypeError raised inside arrays() is the fault set's own error, not a missing keyword
+    fa = faults.arrays(t_ctrl, N, mnames, rng=rng) if takes_rng else faults.arrays(t_ctrl, N, mnames)
     n = t_ctrl.size
     shapes = {"noise": (n, len(mnames)), "freeze": (n, len(mnames)), "plant": (n, 3 * N + 1)}
     out: dict[str, Any] = {"events": list(fa.get("events", []))}

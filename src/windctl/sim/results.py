@@ -9,7 +9,6 @@ faults), and the wind inputs. ``wind_speed`` in the results is the hub-height po
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 from dataclasses import dataclass, field
@@ -18,7 +17,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..io import atomic_path, atomic_write_text
+from ..io import atomic_path, atomic_write_text, jsonable
 from ..signals import Signal, SignalSet, column_label
 
 __all__ = ["SimulationResult", "jsonable", "software_versions"]
@@ -43,27 +42,6 @@ def software_versions() -> dict[str, str]:
     except ImportError:  # pragma: no cover
         pass
     return out
-
-
-def jsonable(o: Any) -> Any:
-    """``o`` as JSON data (for results metadata, scenario parameters and benchmark records).
-
-    Mappings become dicts with str keys, sequences and arrays lists, numpy scalars Python
-    numbers, non-finite floats None, and any other object its ``repr``.
-    """
-    if isinstance(o, Mapping):
-        return {str(k): jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [jsonable(v) for v in o]
-    if isinstance(o, np.ndarray):
-        return jsonable(o.tolist())
-    if isinstance(o, np.generic):
-        return jsonable(o.item())
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, (str, int, bool)) or o is None:
-        return o
-    return repr(o)
 
 
 @dataclass(frozen=True, eq=False)
