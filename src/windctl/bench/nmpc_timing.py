@@ -26,7 +26,6 @@ rotor-speed regulation, power, pitch activity and loads.
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 import time
