@@ -71,12 +71,10 @@ def compile_function(fn: ca.Function, *, enabled: bool | None = None, expand: bo
         return sx
     name = sx.name()
     with tempfile.TemporaryDirectory() as tmp:
-        cwd = os.getcwd()
-        try:
-            os.chdir(tmp)
-            sx.generate(f"{name}.c")
-        finally:
-            os.chdir(cwd)
+        # the same source as sx.generate(), written into tmp without changing the process's cwd
+        gen = ca.CodeGenerator(f"{name}.c")
+        gen.add(sx)
+        gen.generate(tmp + os.sep)
         src = (Path(tmp) / f"{name}.c").read_text()
     digest = hashlib.sha256((src + " ".join(_FLAGS)).encode()).hexdigest()[:24]
     out_dir = cache_dir()
