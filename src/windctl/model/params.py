@@ -70,6 +70,7 @@ __all__ = [
     "PSI_MAX",
     "drag_angle",
     "tip_loss_factor",
+    "tip_loss_curve",
     "K_ETA_TSR_REFERENCE",
     "K_ETA_TSR_SPAN",
 ]
@@ -199,12 +200,21 @@ def tip_loss_factor(params: "RotorParams", tsr: Any, *, tanh: Any = None) -> Any
     Works on NumPy arrays and on CasADi symbols (pass ``tanh=casadi.tanh``); with zero
     ``k_eta_tsr`` it is the constant ``k_eta``.
     """
-    c1, c2 = params.k_eta_tsr
+    return tip_loss_curve(params.k_eta, params.k_eta_tsr, tsr, tanh=tanh)
+
+
+def tip_loss_curve(k_eta: Any, k_eta_tsr: tuple[Any, Any], tsr: Any, *, tanh: Any = None) -> Any:
+    """``k_eta (1 + c1 s + c2 s^2)`` with ``s = S tanh((tsr / tsr_ref - 1) / S)`` (``(c1, c2) = k_eta_tsr``).
+
+    The definition behind :func:`tip_loss_factor`, for callers that hold the coefficients as
+    separate (e.g. symbolic parameter) values, such as the plant.
+    """
+    c1, c2 = k_eta_tsr
     if isinstance(c1, (int, float)) and isinstance(c2, (int, float)) and c1 == 0.0 and c2 == 0.0:
-        return params.k_eta
+        return k_eta
     th = np.tanh if tanh is None else tanh
     s = K_ETA_TSR_SPAN * th((tsr / K_ETA_TSR_REFERENCE - 1.0) / K_ETA_TSR_SPAN)
-    return params.k_eta * (1.0 + c1 * s + c2 * s * s)
+    return k_eta * (1.0 + c1 * s + c2 * s * s)
 
 
 def first_estimates(spec: Any, *, airfoil_aware: bool = True) -> RotorParams:

@@ -55,7 +55,7 @@ from ..errors import InputError, check_finite
 from ..signals import SignalSet
 from .kinematics import blade_azimuths, blade_rotation, rotor_rotation, skew
 from .lift import LiftMoments, _poly_parts, cyclic_pitch, rotor_lift
-from .params import CD_PHI_REFERENCE_SPEED, K_ETA_TSR_REFERENCE, K_ETA_TSR_SPAN, PSI_MAX, RotorParams, default_params
+from .params import CD_PHI_REFERENCE_SPEED, PSI_MAX, RotorParams, default_params, tip_loss_curve
 from .rigid_body import BladeInertia, coriolis_matrix, gravity_force, mass_matrix
 from .wake import wake_flow, inflow_rates
 
@@ -457,8 +457,7 @@ class Plant:
 
         # --- wake ----------------------------------------------------------------------------
         # tip-loss factor, optionally TSR-dependent (zero k_eta_tsr: the paper's constant)
-        s_tsr = K_ETA_TSR_SPAN * ca.tanh((lam_reg / K_ETA_TSR_REFERENCE - 1.0) / K_ETA_TSR_SPAN)
-        k_eta = P["k_eta"] * (1.0 + P["k_eta_tsr_1"] * s_tsr + P["k_eta_tsr_2"] * s_tsr**2)
+        k_eta = tip_loss_curve(P["k_eta"], (P["k_eta_tsr_1"], P["k_eta_tsr_2"]), lam_reg, tanh=ca.tanh)
         nu_disc = ca.vertcat(nu[0] + (k_eta - 1) * eta[0], nu[1], nu[2])
         flow = wake_flow(nu_disc)
         eta_dot = inflow_rates(eta, tau_lift, flow, rho, R, k_eta, P["apparent_mass_factor"])
