@@ -50,7 +50,8 @@ from typing import Any, Callable, Literal, Mapping, Sequence
 import numpy as np
 
 from ..errors import InputError, SolverError
-from ..model.params import CD_PHI_REFERENCE_SPEED, LIFT_PARAMETER_NAMES, RotorParams, first_estimates, save_params
+from ..model.params import (CD_PHI_REFERENCE_SPEED, LIFT_PARAMETER_NAMES, RotorParams, first_estimates, save_params,
+                            tip_loss_bounds)
 from ..turbine.spec import TurbineSpec
 from .bem import BEMOptions, solve_bem
 from .dataset import COEFFICIENTS, DatasetOptions, FitDataset, bem_fitting_options, check_lifting_polars, make_dataset
@@ -337,11 +338,8 @@ def _tip_loss_admissible(k_eta: float, k_tsr: Sequence[float]) -> bool:
     """``k_eta(lambda)`` within the model's range (0.3, 3) for every tip-speed ratio."""
     if not (0.3 < k_eta < 3.0):
         return False
-    try:
-        RotorParams((1.0, 1.0, 1.0, 1.0), (0.0,) * 4, k_eta=k_eta, k_eta_tsr=tuple(k_tsr))
-    except InputError:
-        return False
-    return True
+    lo, hi = tip_loss_bounds(k_eta, (k_tsr[0], k_tsr[1]))
+    return 0.3 < lo and hi < 3.0
 
 
 def fit_lift(first: RotorParams, data: FitDataset, options: FitOptions | None = None, *,

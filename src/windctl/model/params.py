@@ -71,6 +71,7 @@ __all__ = [
     "drag_angle",
     "tip_loss_factor",
     "tip_loss_curve",
+    "tip_loss_bounds",
     "K_ETA_TSR_REFERENCE",
     "K_ETA_TSR_SPAN",
 ]
@@ -163,12 +164,7 @@ class RotorParams:
     @property
     def tip_loss_range(self) -> tuple[float, float]:
         """Smallest and largest value of ``k_eta(lambda)`` over all tip-speed ratios."""
-        c1, c2 = self.k_eta_tsr
-        s = [-K_ETA_TSR_SPAN, K_ETA_TSR_SPAN]
-        if c2 != 0.0 and abs(c1 / (2 * c2)) < K_ETA_TSR_SPAN:
-            s.append(-c1 / (2 * c2))
-        vals = [self.k_eta * (1 + c1 * x + c2 * x * x) for x in s]
-        return float(min(vals)), float(max(vals))
+        return tip_loss_bounds(self.k_eta, self.k_eta_tsr)
 
     def cd_phi_at(self, wind_speed: float | np.ndarray) -> np.ndarray:
         """The wind-speed part ``C_D,phi(V)`` of the rotational drag coefficient at ``wind_speed`` [m/s]."""
@@ -201,6 +197,17 @@ def tip_loss_factor(params: "RotorParams", tsr: Any, *, tanh: Any = None) -> Any
     ``k_eta_tsr`` it is the constant ``k_eta``.
     """
     return tip_loss_curve(params.k_eta, params.k_eta_tsr, tsr, tanh=tanh)
+
+
+def tip_loss_bounds(k_eta: float, k_eta_tsr: tuple[float, float]) -> tuple[float, float]:
+    """Smallest and largest value of :func:`tip_loss_curve` over all tip-speed ratios (the
+    quadratic in ``s`` on ``[-S, S]``: its ends and, if inside, its vertex)."""
+    c1, c2 = (float(c) for c in k_eta_tsr)
+    s = [-K_ETA_TSR_SPAN, K_ETA_TSR_SPAN]
+    if c2 != 0.0 and abs(c1 / (2 * c2)) < K_ETA_TSR_SPAN:
+        s.append(-c1 / (2 * c2))
+    vals = [k_eta * (1 + c1 * x + c2 * x * x) for x in s]
+    return float(min(vals)), float(max(vals))
 
 
 def tip_loss_curve(k_eta: Any, k_eta_tsr: tuple[Any, Any], tsr: Any, *, tanh: Any = None) -> Any:
