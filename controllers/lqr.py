@@ -271,7 +271,9 @@ def design_lqr(plant: Any, settings: LQRSettings | None = None, *, air_density: 
         B_s = Ba[:, [col]] * su / sxa[:, None]
         Q_s = Q * sxa[:, None] * sxa[None, :]
         try:
-            Ksel, _, _ = control.dlqr(A_s, B_s, Q_s, np.eye(1))
+            # SciPy's Riccati solver explicitly: python-control would try slycot first when it is
+            # installed, and slycot's reordering rejects some of these (well-posed) problems
+            Ksel, _, _ = control.dlqr(A_s, B_s, Q_s, np.eye(1), method="scipy")
         except Exception as exc:  # noqa: BLE001 - python-control raises several types
             raise SolverError(f"LQR design at {m.wind_speed:g} m/s: dlqr failed ({exc})") from None
         K = np.zeros((2, nx + 1))
@@ -306,7 +308,7 @@ def design_lqr(plant: Any, settings: LQRSettings | None = None, *, air_density: 
         C_s = Sy @ Cm @ Sx
         G_s = Gk / sx[:, None]
         try:
-            _, P_s, _ = control.dlqe(Phi_s, G_s, C_s, QN, np.eye(len(sig_m)))
+            _, P_s, _ = control.dlqe(Phi_s, G_s, C_s, QN, np.eye(len(sig_m)), method="scipy")
         except Exception as exc:  # noqa: BLE001
             raise SolverError(f"Kalman design at {m.wind_speed:g} m/s: dlqe failed ({exc})") from None
         P = Sx @ np.asarray(P_s) @ Sx
