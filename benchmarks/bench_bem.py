@@ -20,30 +20,17 @@ import json
 import os
 import platform
 import sys
-import time
 from typing import Any
 
 import numpy as np
 
+from _timing import time_runs  # benchmarks/_timing.py, next to this script
 from windctl.identify.bem import BEMOptions, cp_surface
 from windctl.identify.rosco_table import ROSCO_PITCH_DEG, ROSCO_TSR, read_rosco_table
 from windctl.turbine import builtin_file, load_turbine
 
 CCBLADE_SECONDS = 23.8
 WIND_SPEED = 11.4
-
-
-def _time(fn: Any, repeat: int) -> tuple[dict[str, float], Any]:
-    """Timings of ``fn()`` (a warm-up run, then ``repeat`` timed ones) and its last result."""
-    t0 = time.perf_counter()
-    out = fn()
-    cold = time.perf_counter() - t0
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        runs.append(time.perf_counter() - t0)
-    return {"first_s": cold, "best_s": min(runs), "median_s": float(np.median(runs))}, out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -68,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     results: dict[str, Any] = {}
     for name, (opts, split) in cases.items():
-        timing, res = _time(lambda o=opts, s=split: cp_surface(spec, pitch, tsr, WIND_SPEED, o, split=s), args.repeat)
+        timing, res = time_runs(lambda o=opts, s=split: cp_surface(spec, pitch, tsr, WIND_SPEED, o, split=s), args.repeat)
         op = ref.cp > 0.2
         dcp = np.abs(res.cp - ref.cp)
         dct = np.abs(res.ct - ref.ct)

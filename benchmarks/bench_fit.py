@@ -18,28 +18,14 @@ import argparse
 import json
 import platform
 import sys
-import time
-from typing import Any
 
-import numpy as np
 
+from _timing import time_runs  # benchmarks/_timing.py, next to this script
 from windctl.identify.dataset import DatasetOptions, make_dataset
 from windctl.identify.figures import operating_curves
 from windctl.identify.fit import fit_model, paper_table
 from windctl.model.params import first_estimates
 from windctl.turbine import load_turbine
-
-
-def _time(fn: Any, repeat: int) -> tuple[dict[str, float], Any]:
-    t0 = time.perf_counter()
-    out = fn()
-    cold = time.perf_counter() - t0
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        runs.append(time.perf_counter() - t0)
-    return {"first_s": cold, "best_s": min(runs), "median_s": float(np.median(runs))}, out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -53,10 +39,10 @@ def main(argv: list[str] | None = None) -> int:
     spec = load_turbine("nrel5mw")
     first = first_estimates(spec)
     opts = DatasetOptions(n_points=args.n_points)
-    t_data, data = _time(lambda: make_dataset(spec, opts), args.repeat)
-    t_fit, fit = _time(lambda: fit_model(first, data), args.repeat)
-    t_table, table = _time(lambda: paper_table(spec, fit.params, 8.0, data.bem_options), args.repeat)
-    t_fig, _ = _time(lambda: operating_curves(spec, fit.params), args.repeat)
+    t_data, data = time_runs(lambda: make_dataset(spec, opts), args.repeat)
+    t_fit, fit = time_runs(lambda: fit_model(first, data), args.repeat)
+    t_table, table = time_runs(lambda: paper_table(spec, fit.params, 8.0, data.bem_options), args.repeat)
+    t_fig, _ = time_runs(lambda: operating_curves(spec, fit.params), args.repeat)
     result = {
         "schema_version": 1, "benchmark": "windctl fit stages (NREL-5MW)",
         "machine": {"python": sys.version.split()[0], "platform": platform.platform(), "processor": platform.processor()},

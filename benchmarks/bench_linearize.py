@@ -27,24 +27,16 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
+from _timing import best_of  # benchmarks/_timing.py, next to this script
 from windctl.linearize.linear_model import linearize_schedule
 from windctl.linearize.schedule import trim_schedule
 from windctl.model.plant import build_plant
 
 WINDS = np.arange(3.0, 25.0 + 1e-9, 0.5)
-
-
-def _best(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def run(config: str = "fixed", azimuth: str = "average", repeat: int = 5) -> dict[str, Any]:
@@ -58,18 +50,18 @@ def run(config: str = "fixed", azimuth: str = "average", repeat: int = 5) -> dic
     t_first = time.perf_counter() - t0
     if lin.failures:
         raise SystemExit(f"trim failures: {lin.failures}")
-    t_trim, sched = _best(lambda: trim_schedule(plant, WINDS, progress=False), repeat)
-    t_lin, _ = _best(lambda: linearize_schedule(plant, sched, azimuth=azimuth, progress=False), repeat)
-    t_total, _ = _best(lambda: linearize_schedule(plant, WINDS, azimuth=azimuth, progress=False), repeat)
+    t_trim, sched = best_of(lambda: trim_schedule(plant, WINDS, progress=False), repeat)
+    t_lin, _ = best_of(lambda: linearize_schedule(plant, sched, azimuth=azimuth, progress=False), repeat)
+    t_total, _ = best_of(lambda: linearize_schedule(plant, WINDS, azimuth=azimuth, progress=False), repeat)
     with tempfile.TemporaryDirectory() as tmp:
         def export() -> None:
             for m in lin.models:
                 m.save_npz(Path(tmp) / f"lin_{m.wind_speed:05.2f}.npz")
                 m.save_mat(Path(tmp) / f"lin_{m.wind_speed:05.2f}.mat")
-        t_export, _ = _best(export, max(1, repeat // 2))
+        t_export, _ = best_of(export, max(1, repeat // 2))
     collective = build_plant("nrel5mw", pitch_input="collective")
     design_lqr(collective)
-    t_lqr, _ = _best(lambda: design_lqr(collective, LQRSettings()), max(1, repeat // 2))
+    t_lqr, _ = best_of(lambda: design_lqr(collective, LQRSettings()), max(1, repeat // 2))
     return {
         "schema_version": 1, "benchmark": "linearize", "turbine": "nrel5mw", "config": config, "azimuth": azimuth,
         "points": len(WINDS), "states": int(lin.models[0].n_states if azimuth != "resolved" else lin.models[0][0].n_states),

@@ -29,26 +29,18 @@ import platform
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from _timing import best_of  # benchmarks/_timing.py, next to this script
 from windctl.model.integrators import rk4_step, rollout
 from windctl.model.plant import build_plant
 
 SIM_TIME = 600.0  # [s]
 DT = 0.0125  # [s]
 WIND = 8.0  # [m/s]
-
-
-def _best(fn: Callable[[], Any], repeat: int) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs: int = 20000,
@@ -71,7 +63,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
         for _ in range(n_rhs):
             f(x, u, d, p)
 
-    results["rhs_call_per_s"] = n_rhs / _best(rhs_call, repeat)
+    results["rhs_call_per_s"] = n_rhs / best_of(rhs_call, repeat)[0]
 
     buf, trigger = f.buffer()
     xdot = np.zeros(len(plant.states))
@@ -86,7 +78,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
         for _ in range(n_rhs):
             trigger()
 
-    results["rhs_buffer_per_s"] = n_rhs / _best(rhs_buffer, repeat)
+    results["rhs_buffer_per_s"] = n_rhs / best_of(rhs_buffer, repeat)[0]
 
     fm = f.map(n_map)
     X = np.tile(x[:, None], (1, n_map))
@@ -98,7 +90,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
         for _ in range(n_calls):
             fm(X, U, D, p)
 
-    results["rhs_map_per_s"] = n_calls * n_map / _best(rhs_map, repeat)
+    results["rhs_map_per_s"] = n_calls * n_map / best_of(rhs_map, repeat)[0]
 
     # --- 600 s open-loop simulation ------------------------------------------------------
     n_steps = int(round(SIM_TIME / DT))
@@ -112,7 +104,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
     def sim_rollout() -> None:
         out["X"] = np.asarray(roll(x, Us, Ds, p))
 
-    wall = _best(sim_rollout, repeat)
+    wall = best_of(sim_rollout, repeat)[0]
     results["sim_rollout_wall_s"] = wall
     results["sim_rollout_rtf"] = SIM_TIME / wall
     results["sim_rollout_us_per_step"] = 1e6 * wall / n_steps
@@ -128,7 +120,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
             xk = np.asarray(roll_c(xk, Uc, Dc, p))[:, -1]
         out["x_chunked"] = xk
 
-    wall = _best(sim_chunked, repeat)
+    wall = best_of(sim_chunked, repeat)[0]
     results["sim_chunked_rtf"] = SIM_TIME / wall
     results["sim_chunked_us_per_step"] = 1e6 * wall / n_steps
 
@@ -146,7 +138,7 @@ def run(config: str = "fixed", drivetrain: str = "rigid", repeat: int = 3, n_rhs
             xk[:] = xn
         out["x_step"] = xk.copy()
 
-    wall = _best(sim_step_buffer, repeat)
+    wall = best_of(sim_step_buffer, repeat)[0]
     results["sim_step_buffer_rtf"] = SIM_TIME / wall
     results["sim_step_buffer_us_per_step"] = 1e6 * wall / n_steps
 
